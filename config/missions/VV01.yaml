@@ -1,0 +1,92 @@
+# VV01-like VEGA first-stage mission model (LARES, Kourou, 13 February 2012).
+# Every constant: value, unit, source. source starts with "public:" (a published fact, cited),
+# "assumption:" (our choice, with the reason) or "derived:" (computed from other entries).
+# Relative paths are resolved against this file's directory.
+mission: VV01
+description: VEGA maiden flight VV01 (LARES), P80 first-stage atmospheric flight
+telemetry:
+  scenario: ../scenarios/VV01.yaml
+
+vehicle:
+  liftoff_mass: {value: 137000.0, unit: kg, source: "public: VV01 lift-off mass, Arianespace VV01 launch kit"}
+  length: {value: 30.0, unit: m, source: "public: VEGA overall length, VEGA user's manual"}
+  diameter: {value: 3.0, unit: m, source: "public: P80 diameter, VEGA user's manual"}
+  reference_area: {value: 7.0686, unit: m2, source: "derived: pi * diameter^2 / 4"}
+  propellant_mass: {value: 88400.0, unit: kg, source: "public: P80 propellant loading, ESA/Avio P80 fact sheet"}
+  dry_mass: {value: 7400.0, unit: kg, source: "public: P80 dry mass about 7.4 t, ESA/Avio P80 fact sheet"}
+  isp_vac: {value: 279.75, unit: s, source: "public: P80 vacuum Isp 279.5-280 s (mid value)"}
+  total_impulse: {value: 2.406e+8, unit: N s, source: "public: P80 total impulse, qualification firing"}
+  nozzle_exit_area: {value: 4.2, unit: m2, source: "assumption: gives 2.48 MN sea-level thrust at lift-off (public 2.3-2.5 MN) from the vacuum thrust table"}
+  gimbal_station: {value: 1.6, unit: m, source: "assumption: flexible-joint pivot 1.6 m above the nozzle exit plane"}
+  files:
+    propulsion: ../../resources/vega/propulsion.csv
+    mass_properties: ../../resources/vega/mass_properties.csv
+    aero_axial: ../../resources/vega/aero_axial.csv
+    aero_normal: ../../resources/vega/aero_normal.nc
+    fem_modes: ../../resources/vega/fem_modes.nc
+
+launch:
+  latitude: {value: 5.236, unit: degree_north, source: "public: ELV launch complex, Kourou"}
+  altitude: {value: 20.0, unit: m, source: "assumption: pad height above sea level"}
+  azimuth: {value: 0.0, unit: degree, source: "public: LARES was injected into a 70 deg inclination orbit, launched northwards"}
+
+atmosphere:
+  model: tropical          # isa | tropical; the sounding replaces it below its top where it carries P and T
+
+trajectory:
+  vertical_rise: {value: 5.0, unit: s, source: "assumption: tower clearance"}
+  kick_duration: {value: 10.0, unit: s, source: "assumption: pitch-over manoeuvre length"}
+  kick_angle: {value: 2.2, unit: degree, source: "assumption: tuned so that Mach 1 falls at 30.7 s and max-q near 53 s (public VV01 events)"}
+  end_time: {value: 116.0, unit: s, source: "assumption: covers separation at 114.8 s (public)"}
+
+sensors:
+  ins_station: {value: 26.0, unit: m, source: "assumption: INS on the AVUM avionics module"}
+  lins_station: {value: 12.8, unit: m, source: "public: LINS on interstage 1/2 for VV01 (paper, section 2.1); station assumed"}
+  accelerometer_stations: {value: [3.0, 7.5, 12.8, 17.5, 22.0, 26.0], unit: m, source: "assumption: structural accelerometers along the body"}
+  ins_rate: {value: 200.0, unit: Hz, source: "assumption: INS attitude output rate"}
+  antialias_cutoff: {value: 8.0, unit: Hz, source: "assumption: 2nd-order anti-aliasing filter before the 25 Hz sampling"}
+  rate_estimator_cutoff: {value: 1.7, unit: Hz, source: "assumption: first-order low-pass on the quaternion difference; attenuates 4 Hz by about 2.3 (paper: factor > 2)"}
+  attitude_noise: {value: 0.002, unit: degree, source: "assumption: INS attitude noise (1 sigma)"}
+  attitude_quantum: {value: 1.0e-4, unit: degree, source: "assumption: INS attitude resolution"}
+  lins_rate_noise: {value: 0.004, unit: degree/s, source: "assumption: LINS rate noise (1 sigma) at 3.9 kHz"}
+  lins_sample_rate: {value: 3900.0, unit: Hz, source: "public: LINS at 3.9 kHz (paper, section 2.1)"}
+  accelerometer_noise: {value: 0.01, unit: m/s2, source: "assumption: accelerometer noise (1 sigma)"}
+  accelerometer_sample_rate: {value: 650.0, unit: Hz, source: "assumption: structural accelerometer channel rate"}
+
+actuator:
+  natural_frequency: {value: 10.0, unit: Hz, source: "assumption: EMA closed-loop bandwidth"}
+  damping: {value: 0.7, unit: "1", source: "assumption: EMA closed-loop damping"}
+  max_deflection: {value: 6.5, unit: degree, source: "public: P80 nozzle deflection about 6.5 deg"}
+  max_rate: {value: 20.0, unit: degree/s, source: "assumption: EMA rate limit"}
+  backlash: {value: 0.0, unit: degree, source: "assumption: nominal model has no backlash (total width)"}
+
+control:
+  sample_rate: {value: 25.0, unit: Hz, source: "public: GNC at 25 Hz (paper, section 2.1)"}
+  computation_delay: {value: 1, unit: sample, source: "public: one computation period (paper architecture; issue 3)"}
+  avionics_delay: {value: 0.005, unit: s, source: "assumption: avionics chain pure delay (bus, EMA electronics)"}
+  rigid_frequency: {value: 0.30, unit: Hz, source: "public: rigid closed-loop frequency 0.2-0.5 Hz (paper 3.2); design target"}
+  rigid_damping: {value: 0.55, unit: "1", source: "assumption: design target of the PD loop"}
+  drift_gain: {value: 0.1, unit: "1", source: "assumption: drift-velocity PI gain relative to the attitude loop"}
+  schedule_velocities: {value: [0.0, 150.0, 300.0, 450.0, 600.0, 800.0, 1100.0, 1500.0, 1900.0], unit: m/s, source: "assumption: gain-scheduling breakpoints"}
+  bending_filter: {value: [], unit: "1", source: "derived: designed by postflight.control.design_controller, see docs"}
+
+wind:
+  meso_band: {value: [50.0, 2000.0], unit: m, source: "public: meso-scale wavelengths 50-2000 m (paper 5.2)"}
+  meso_slope: {value: -3.0, unit: "1", source: "public: power-law slope -3 in vertical wavenumber (paper 5.2)"}
+  meso_rms: {value: 1.3, unit: m/s, source: "public: 1.1-1.6 m/s band RMS per component on 1-s radiosondes (issue 2)"}
+  turbulence_rms: {value: 0.0, unit: m/s, source: "assumption: turbulence (< 50 m, slope -5/3) off; it acts above the first mode"}
+
+structural_excitation:
+  force_psd: {value: 20000.0, unit: N2/Hz, source: "assumption: broadband generalised force on each mode (buffet, combustion roughness) so that modes are identifiable"}
+
+scatter:   # foreseen scatter (bounds of a uniform draw, relative unless unit says otherwise)
+  thrust: {value: 0.02, unit: "1", source: "assumption: P80 thrust dispersion"}
+  mass: {value: 0.005, unit: "1", source: "assumption: mass dispersion"}
+  cna: {value: 0.10, unit: "1", source: "assumption: normal-force slope dispersion"}
+  xcp: {value: 0.3, unit: m, source: "assumption: centre-of-pressure dispersion"}
+  modal_frequency: {value: 0.10, unit: "1", source: "public: +8 % identified on VV01 was inside the foreseen range (paper 4.3)"}
+  modal_slope: {value: 0.25, unit: "1", source: "public: twice the nominal INS slope is outside the foreseen scatter (paper 4.2)"}
+  modal_damping: {value: [0.005, 0.012], unit: "1", source: "assumption: range around the public 0.8 % structural damping"}
+  delay: {value: 0.005, unit: s, source: "assumption: avionics delay dispersion"}
+  backlash: {value: [0.0, 0.02], unit: degree, source: "assumption: EMA backlash acceptance range"}
+  sounding_wind: {value: 3.0, unit: m/s, source: "assumption: low-frequency wind change between sounding and launch (hours apart)"}

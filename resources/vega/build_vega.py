@@ -1,0 +1,240 @@
+"""Build the VV01-like VEGA first-stage data files from public facts and labelled assumptions.
+
+Run from the repository root:  python resources/vega/build_vega.py
+It writes, next to this script:
+  propulsion.csv        time (s), vacuum thrust (N), mass flow (kg/s)
+  mass_properties.csv   time (s), mass (kg), centre of mass (m from nozzle exit), transverse inertia (kg m2)
+  aero_axial.csv        Mach (1), axial-force coefficient CA (1)
+  aero_normal.nc        normal-force-slope distribution dCNa/dx (1/(rad m)) on (mach, x)
+  fem_modes.nc          3 bending modes vs time: frequency, structural damping, shape (unit generalised mass)
+
+Every number below is either a public fact (cited) or an assumption with its reason; the
+same values and sources are repeated in config/missions/VV01.yaml where they are used.
+The x axis runs along the body from the nozzle exit plane (x = 0) to the nose tip (x = 30 m).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import scipy.linalg as sla
+import xarray as xr
+
+HERE = Path(__file__).resolve().parent
+G0 = 9.80665  # m/s2, standard gravity (definition)
+
+# ---------------------------------------------------------------- public facts
+LIFTOFF_MASS = 137_000.0  # kg, VEGA VV01 lift-off mass (ESA/Arianespace VV01 press kit)
+P80_PROPELLANT = 88_400.0  # kg, P80 propellant loading (Avio/ESA P80 fact sheet)
+P80_DRY = 7_400.0  # kg, P80 dry mass, "about 7.4 t" (Avio/ESA P80 fact sheet)
+ISP_VAC = 279.75  # s, vacuum Isp 279.5-280 s (P80 fact sheet); mid value
+TOTAL_IMPULSE = 240.6e6  # N s, P80 total impulse (P80 qualification firing reports)
+BURN_TIME = 110.0  # s, P80 burn "about 110 s"; tail-off ends before separation at 114.8 s
+LENGTH = 30.0  # m, VEGA overall length (Arianespace VEGA user's manual)
+DIAMETER = 3.0  # m, P80 diameter (user's manual); Sref = pi d^2/4 = 7.07 m2
+
+# ---------------------------------------------------------------- assumptions
+# Vacuum thrust shape (progressive to ~3.0 MN, bucket through max-q, regressive, tail-off).
+# Assumption: shape typical of a finocyl grain; scaled below to the public total impulse.
+_THRUST_SHAPE = np.array(
+    [  # time s, relative vacuum thrust
+        [0.0, 0.950], [1.0, 0.975], [4.0, 1.00], [12.0, 0.985], [22.0, 0.90],
+        [32.0, 0.77], [45.0, 0.69], [60.0, 0.675], [75.0, 0.665], [88.0, 0.635],
+        [98.0, 0.55], [104.0, 0.40], [108.0, 0.22], [111.0, 0.09], [114.0, 0.02], [116.0, 0.0],
+    ]
+)
+# Outer radius along the body (m): P80 3.0 m, flare of interstage 1/2 to 1.9 m Zefiro 23/9,
+# fairing 2.6 m with its boat-tail and ogive nose.  Assumption: simplified VEGA silhouette.
+_RADIUS = np.array(
+    [[0.0, 1.5], [12.0, 1.5], [13.6, 0.95], [24.8, 0.95], [25.6, 1.3], [27.4, 1.3], [30.0, 0.0]]
+)
+# Lumped mass items: (name, x_start m, x_end m, mass kg).  Upper-stage masses are the
+# public stage loadings of Zefiro 23 (23.9 t propellant) and Zefiro 9 (10.1 t); the
+# payload/adapter item closes the public lift-off mass (assumption).
+_UPPER = [
+    ("interstage_1_2", 11.7, 13.6, 1_000.0),
+    ("zefiro23", 13.6, 21.1, 25_800.0),
+    ("interstage_2_3", 21.1, 21.9, 500.0),
+    ("zefiro9", 21.9, 25.2, 11_400.0),
+    ("avum_avionics", 25.2, 26.6, 1_250.0),
+    ("fairing", 25.4, 30.0, 540.0),
+]
+_P80_DRY_ITEMS = [("nozzle", 0.0, 2.2, 1_000.0), ("p80_case_skirts", 1.0, 11.7, 6_400.0)]
+_P80_GRAIN = (1.6, 11.2)  # m, grain extent; assumption: radial burning, uniform along length
+# Bending stiffness EI(x) = E*pi*r^3*t_eq: Assumption: equivalent shell; the scale is set so
+# that the first bending mode is 4.0 Hz at t = 30 s (public: "about 4 Hz at 30 s").
+_SHELL_T_OVER_R = {"p80": 0.010, "upper": 0.012}
+STRUCTURAL_DAMPING = (0.008, 0.010, 0.012)  # 1, mode 1 public (paper, 0.8 %); 2-3 assumption
+F1_AT_30S = 4.0  # Hz
+
+
+def propulsion_table():
+    t = np.arange(0.0, 116.01, 0.25)
+    shape = np.interp(t, _THRUST_SHAPE[:, 0], _THRUST_SHAPE[:, 1])
+    scale = TOTAL_IMPULSE / np.trapezoid(shape, t)
+    thrust = shape * scale
+    mdot = thrust / (ISP_VAC * G0)
+    return t, thrust, mdot
+
+
+def mass_items(t, burnt):
+    """Return x grid (m) and mass per unit length (kg/m) at burnt propellant mass ``burnt``."""
+    x = np.linspace(0.0, LENGTH, 241)
+    mu = np.zeros_like(x)
+
+    def add(x0, x1, m):
+        sel = (x >= x0) & (x <= x1)
+        mu[sel] += m / (x1 - x0)
+
+    for _, x0, x1, m in _P80_DRY_ITEMS + _UPPER:
+        add(x0, x1, m)
+    add(*_P80_GRAIN, max(P80_PROPELLANT - burnt, 0.0))
+    # payload+adapter closes the lift-off mass at t = 0
+    fixed = sum(m for *_, m in _P80_DRY_ITEMS + _UPPER) + P80_PROPELLANT
+    add(26.6, 28.2, LIFTOFF_MASS - fixed)
+    # renormalise the grid integral so the total is exact on the discrete grid
+    exact = LIFTOFF_MASS - min(burnt, P80_PROPELLANT)
+    return x, mu * exact / np.trapezoid(mu, x)
+
+
+def beam_modes(x, mu, ei, nmodes=3):
+    """Free-free Euler-Bernoulli beam, Hermite elements; modes scaled to unit generalised mass."""
+    n = len(x)
+    ndof = 2 * n
+    K = np.zeros((ndof, ndof))
+    M = np.zeros((ndof, ndof))
+    for e in range(n - 1):
+        h = x[e + 1] - x[e]
+        EI = 0.5 * (ei[e] + ei[e + 1])
+        m = 0.5 * (mu[e] + mu[e + 1])
+        k = EI / h**3 * np.array(
+            [[12, 6 * h, -12, 6 * h], [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+             [-12, -6 * h, 12, -6 * h], [6 * h, 2 * h * h, -6 * h, 4 * h * h]]
+        )
+        mm = m * h / 420 * np.array(
+            [[156, 22 * h, 54, -13 * h], [22 * h, 4 * h * h, 13 * h, -3 * h * h],
+             [54, 13 * h, 156, -22 * h], [-13 * h, -3 * h * h, -22 * h, 4 * h * h]]
+        )
+        idx = [2 * e, 2 * e + 1, 2 * e + 2, 2 * e + 3]
+        K[np.ix_(idx, idx)] += k
+        M[np.ix_(idx, idx)] += mm
+    w2, vec = sla.eigh(K, M)
+    order = np.argsort(w2)
+    w2, vec = w2[order], vec[:, order]
+    flex = slice(2, 2 + nmodes)  # skip the two rigid-body modes
+    freq = np.sqrt(np.maximum(w2[flex], 0.0)) / (2 * np.pi)
+    phi = vec[0::2, flex]
+    slope = vec[1::2, flex]
+    for j in range(nmodes):
+        gm = vec[:, flex][:, j] @ M @ vec[:, flex][:, j]
+        s = np.sign(phi[-1, j]) / np.sqrt(gm)  # unit generalised mass, nose deflection > 0
+        phi[:, j] *= s
+        slope[:, j] *= s
+    return freq, phi, slope
+
+
+def stiffness(x, scale):
+    r = np.interp(x, _RADIUS[:, 0], _RADIUS[:, 1])
+    r = np.maximum(r, 0.95)  # the nose cone is stiff relative to its length; assumption
+    t_over_r = np.where(x < 12.0, _SHELL_T_OVER_R["p80"], _SHELL_T_OVER_R["upper"])
+    return scale * np.pi * r**3 * (t_over_r * r)
+
+
+def main():
+    t, thrust, mdot = propulsion_table()
+    burnt = np.concatenate([[0.0], np.cumsum(0.5 * (mdot[1:] + mdot[:-1]) * np.diff(t))])
+    burnt = np.minimum(burnt, P80_PROPELLANT)
+    with open(HERE / "propulsion.csv", "w") as f:
+        f.write("# time_s,thrust_vac_N,mass_flow_kg_s  (built by build_vega.py)\n")
+        for row in zip(t, thrust, mdot):
+            f.write("%.2f,%.1f,%.3f\n" % row)
+
+    tm = np.arange(0.0, 120.01, 5.0)
+    b_m = np.interp(tm, t, burnt)
+    with open(HERE / "mass_properties.csv", "w") as f:
+        f.write("# time_s,mass_kg,xcg_m,inertia_transverse_kg_m2  (about the centre of mass)\n")
+        for ti, b in zip(tm, b_m):
+            x, mu = mass_items(ti, b)
+            m = np.trapezoid(mu, x)
+            xcg = np.trapezoid(mu * x, x) / m
+            iyy = np.trapezoid(mu * (x - xcg) ** 2, x)
+            f.write("%.1f,%.1f,%.4f,%.1f\n" % (ti, m, xcg, iyy))
+
+    # --- stiffness scale calibrated to f1(30 s) = 4.0 Hz (assumption, see header)
+    b30 = np.interp(30.0, t, burnt)
+    x, mu30 = mass_items(30.0, b30)
+    f_unit, _, _ = beam_modes(x, mu30, stiffness(x, 1.0))
+    scale = (F1_AT_30S / f_unit[0]) ** 2
+    tf = np.arange(0.0, 120.01, 5.0)
+    freqs, shapes, slopes = [], [], []
+    for ti in tf:
+        x, mu = mass_items(ti, np.interp(ti, t, burnt))
+        fr, ph, sl = beam_modes(x, mu, stiffness(x, scale))
+        freqs.append(fr)
+        shapes.append(ph)
+        slopes.append(sl)
+    ds = xr.Dataset(
+        {
+            "frequency": (("time", "mode"), np.array(freqs), {"units": "Hz", "long_name": "FEM bending-mode frequency"}),
+            "damping": (("mode",), np.array(STRUCTURAL_DAMPING), {"units": "1", "long_name": "structural damping ratio"}),
+            "shape": (("time", "x", "mode"), np.array(shapes),
+                      {"units": "kg-1/2", "long_name": "mode shape, lateral deflection per unit modal coordinate (unit generalised mass)"}),
+            "slope": (("time", "x", "mode"), np.array(slopes),
+                      {"units": "rad m-1 kg-1/2", "long_name": "mode-shape slope dPhi/dx"}),
+            "bending_stiffness": (("x",), stiffness(x, scale), {"units": "N m2", "long_name": "bending stiffness EI (assumption)"}),
+        },
+        coords={
+            "time": ("time", tf, {"units": "s", "long_name": "time from lift-off"}),
+            "x": ("x", x, {"units": "m", "long_name": "station from nozzle exit plane"}),
+            "mode": ("mode", np.arange(1, 4), {"units": "1", "long_name": "bending mode number"}),
+        },
+        attrs={"title": "VV01-like VEGA first-stage FEM modal data (beam model, see build_vega.py)",
+               "Conventions": "CF-1.10", "source": "resources/vega/build_vega.py"},
+    )
+    ds.to_netcdf(HERE / "fem_modes.nc")
+
+    # --- aerodynamics: slender-body normal-force distribution dCNa/dx = (2/Sref) dS/dx,
+    # scaled by a Mach factor with a transonic peak (assumption: the shock on the hammerhead
+    # fairing shoulder raises the forebody lift by up to 70 % near M 1.05; printed below).
+    sref = np.pi * DIAMETER**2 / 4
+    xa = np.linspace(0.0, LENGTH, 241)
+    r = np.interp(xa, _RADIUS[:, 0], _RADIUS[:, 1])
+    dsdx = np.gradient(np.pi * r**2, xa)
+    base = -2.0 * dsdx / sref  # 1/(rad m); the flow runs from the nose (x = 30 m) aft
+    # the body ends at the nozzle exit with base area: lift of the forebody features only.
+    # split: nose+fairing (x > 24.8) and the flare of interstage 1/2 (x < 14)
+    # Assumption: the fairing boat-tail (x 24.8-25.6 m) carries 30 % of its slender-body
+    # (negative) lift: the flow separates behind the hammerhead shoulder.
+    BOATTAIL_EFFICIENCY = 0.3
+    nose = np.where(xa > 25.6, base, 0.0) + np.where((xa > 24.8) & (xa <= 25.6), BOATTAIL_EFFICIENCY * base, 0.0)
+    flare = np.where(xa < 14.0, base, 0.0)
+    mach = np.array([0.0, 0.4, 0.7, 0.85, 0.95, 1.0, 1.05, 1.15, 1.3, 1.6, 2.0, 3.0, 4.0, 6.0])
+    k_nose = np.array([1.0, 1.0, 1.06, 1.20, 1.48, 1.66, 1.70, 1.58, 1.42, 1.26, 1.14, 1.04, 0.98, 0.95])
+    k_flare = np.array([1.0, 1.0, 1.02, 1.08, 1.18, 1.25, 1.28, 1.24, 1.18, 1.10, 1.04, 0.98, 0.92, 0.88])
+    # crossflow (viscous) lift on the cylinders, assumption 0.15 /rad spread on the P80
+    cross = np.where((xa > 0.5) & (xa < 12.0), 0.15 / 11.5, 0.0)
+    dist = k_nose[:, None] * nose[None, :] + k_flare[:, None] * flare[None, :] + cross[None, :]
+    aero = xr.Dataset(
+        {"dcna_dx": (("mach", "x"), dist, {"units": "rad-1 m-1", "long_name": "normal-force-slope distribution per unit length (ref. Sref)"})},
+        coords={"mach": ("mach", mach, {"units": "1", "long_name": "Mach number"}),
+                "x": ("x", xa, {"units": "m", "long_name": "station from nozzle exit plane"})},
+        attrs={"title": "VV01-like VEGA normal-force-slope distribution (slender-body theory with Mach factors)",
+               "Conventions": "CF-1.10", "source": "resources/vega/build_vega.py", "reference_area_m2": sref},
+    )
+    aero.to_netcdf(HERE / "aero_normal.nc")
+    ca_mach = np.array([0.0, 0.5, 0.8, 0.9, 1.0, 1.1, 1.2, 1.5, 2.0, 3.0, 4.0, 6.0])
+    ca = np.array([0.32, 0.31, 0.34, 0.42, 0.62, 0.70, 0.68, 0.60, 0.50, 0.38, 0.31, 0.25])
+    with open(HERE / "aero_axial.csv", "w") as f:
+        f.write("# mach,ca  (assumption: axial-force coefficient of a slender launcher, power on)\n")
+        for row in zip(ca_mach, ca):
+            f.write("%.2f,%.3f\n" % row)
+    cna = np.trapezoid(dist, xa, axis=1)
+    xcp = np.trapezoid(dist * xa, xa, axis=1) / cna
+    print("stiffness scale", scale)
+    print("CNa vs Mach", np.round(cna, 3), "xcp", np.round(xcp, 2))
+    print("f modes at t=", tf[[0, 6, 12, 22]], np.array(freqs)[[0, 6, 12, 22]])
+
+
+if __name__ == "__main__":
+    main()

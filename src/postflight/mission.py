@@ -1,0 +1,270 @@
+"""The pre-flight mission model: vehicle mass, propulsion, aerodynamics, FEM modes, sensors, control targets.
+
+All quantities are SI inside (angles in rad); mission files give degrees where they say so.
+Stations ``x`` run along the body from the nozzle exit plane (m).
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .config import load_yaml, validate
+from .errors import MissionError
+
+__all__ = ["Mission", "load_mission", "quantity"]
+
+_DEG_UNITS = {"degree", "degree/s", "degree_north", "degree_east"}
+
+
+def quantity(entry, *, si=True):
+    """Return the value of a ``{value, unit, source}`` entry, converted to SI (degrees to rad)."""
+    v = entry["value"]
+    v = np.asarray(v, dtype=float) if isinstance(v, list) else float(v)
+    if si and entry["unit"] in _DEG_UNITS:
+        v = np.deg2rad(v)
+    return v
+
+
+def _read_csv(path: Path, ncol: int) -> np.ndarray:
+    try:
+        arr = np.loadtxt(path, delimiter=",", comments="#", ndmin=2)
+    except (OSError, ValueError) as e:
+        raise MissionError(f"{path}: cannot read numeric CSV ({e})") from e
+    if arr.shape[1] != ncol:
+        raise MissionError(f"{path}: expected {ncol} columns, found {arr.shape[1]}")
+    return arr
+
+
+@dataclass
+class Mission:
+    """A validated mission: the raw mapping plus interpolants of the pre-flight model.
+
+    Parameters
+    ----------
+    name : str
+        Mission name.
+    spec : dict
+        The mission file's content (validated).
+    path : Path
+        The mission file.
+    """
+
+    name: str
+    spec: dict
+    path: Path
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    # ------------------------------------------------------------------ helpers
+    def resolve(self, rel: str) -> Path:
+        """Resolve a path given in the mission file (relative to the file's directory)."""
+        p = Path(rel)
+        return p if p.is_absolute() else (self.path.parent / p).resolve()
+
+    def q(self, section: str, key: str):
+        """SI value of ``spec[section][key]`` (a quantity entry)."""
+        try:
+            return quantity(self.spec[section][key])
+        except KeyError as e:
+            raise MissionError(f"{self.path}: missing key {section}.{key}") from e
+
+    def with_overrides(self, overrides: dict) -> "Mission":
+        """Return a copy whose quantity values are replaced, e.g. ``{"actuator.backlash": 0.1}``.
+
+        Values are in the mission file's own units.
+        """
+        spec = copy.deepcopy(self.spec)
+        for dotted, val in overrides.items():
+            sec, key = dotted.split(".", 1)
+            if sec not in spec or key not in spec[sec]:
+                raise MissionError(f"{self.path}: cannot override unknown key {dotted}")
+            spec[sec][key] = {**spec[sec][key], "value": val}
+        return Mission(self.name, spec, self.path)
+
+    # ------------------------------------------------------------------ vehicle constants
+    @property
+    def sref(self) -> float:
+        """Aerodynamic reference area, m2."""
+        return self.q("vehicle", "reference_area")
+
+    @property
+    def length(self) -> float:
+        """Body length, m."""
+        return self.q("vehicle", "length")
+
+    @property
+    def nozzle_exit_area(self) -> float:
+        """Nozzle exit area, m2."""
+        return self.q("vehicle", "nozzle_exit_area")
+
+    @property
+    def gimbal_station(self) -> float:
+        """Nozzle pivot station, m."""
+        return self.q("vehicle", "gimbal_station")
+
+    # ------------------------------------------------------------------ tables
+    @cached_property
+    def _propulsion(self):
+        return _read_csv(self.resolve(self.spec["vehicle"]["files"]["propulsion"]), 3)
+
+    @cached_property
+    def _mass_props(self):
+        return _read_csv(self.resolve(self.spec["vehicle"]["files"]["mass_properties"]), 4)
+
+    @cached_property
+    def _aero_axial(self):
+        return _read_csv(self.resolve(self.spec["vehicle"]["files"]["aero_axial"]), 2)
+
+    @cached_property
+    def aero_normal(self) -> xr.Dataset:
+        """Normal-force-slope distribution ``dcna_dx(mach, x)``, rad-1 m-1."""
+        p = self.resolve(self.spec["vehicle"]["files"]["aero_normal"])
+        try:
+            with xr.open_dataset(p) as ds:
+                ds = ds.load()
+        except (OSError, ValueError) as e:
+            raise MissionError(f"{p}: cannot open aerodynamic NetCDF ({e})") from e
+        if "dcna_dx" not in ds:
+            raise MissionError(f"{p}: expected variable dcna_dx(mach, x)")
+        return ds
+
+    @cached_property
+    def fem(self) -> xr.Dataset:
+        """FEM modal data: frequency (time, mode) Hz, damping (mode), shape/slope (time, x, mode)."""
+        p = self.resolve(self.spec["vehicle"]["files"]["fem_modes"])
+        try:
+            with xr.open_dataset(p) as ds:
+                ds = ds.load()
+        except (OSError, ValueError) as e:
+            raise MissionError(f"{p}: cannot open FEM NetCDF ({e})") from e
+        for v in ("frequency", "damping", "shape", "slope"):
+            if v not in ds:
+                raise MissionError(f"{p}: expected variable {v}")
+        return ds
+
+    # ------------------------------------------------------------------ propulsion and mass
+    def thrust_vac(self, t):
+        """Vacuum thrust, N, at time ``t`` (s from lift-off)."""
+        a = self._propulsion
+        return np.interp(t, a[:, 0], a[:, 1], right=0.0)
+
+    def mass_flow(self, t):
+        """Propellant mass flow, kg/s."""
+        a = self._propulsion
+        return np.interp(t, a[:, 0], a[:, 2], right=0.0)
+
+    def thrust(self, t, pressure):
+        """Delivered thrust, N, at ambient ``pressure`` (Pa): vacuum thrust less p * Ae."""
+        tv = self.thrust_vac(t)
+        return np.where(tv > 0, np.maximum(tv - pressure * self.nozzle_exit_area, 0.0), 0.0)
+
+    def mass(self, t):
+        """Vehicle mass, kg."""
+        a = self._mass_props
+        return np.interp(t, a[:, 0], a[:, 1])
+
+    def xcg(self, t):
+        """Centre-of-mass station, m."""
+        a = self._mass_props
+        return np.interp(t, a[:, 0], a[:, 2])
+
+    def inertia(self, t):
+        """Transverse moment of inertia about the centre of mass, kg m2."""
+        a = self._mass_props
+        return np.interp(t, a[:, 0], a[:, 3])
+
+    # ------------------------------------------------------------------ aerodynamics
+    def ca(self, mach):
+        """Axial-force coefficient (1)."""
+        a = self._aero_axial
+        return np.interp(mach, a[:, 0], a[:, 1])
+
+    def dcna_dx(self, mach):
+        """Normal-force-slope distribution at ``mach`` (scalar), rad-1 m-1, on ``self.aero_normal.x``."""
+        d = self.aero_normal
+        return d.dcna_dx.interp(mach=float(np.clip(mach, d.mach.min(), d.mach.max()))).values
+
+    @cached_property
+    def _cna_tables(self):
+        d = self.aero_normal
+        x = d.x.values
+        cna = np.trapezoid(d.dcna_dx.values, x, axis=1)
+        xcp = np.trapezoid(d.dcna_dx.values * x, x, axis=1) / cna
+        return d.mach.values, cna, xcp
+
+    def cna(self, mach):
+        """Total normal-force slope (1/rad, ref. Sref), integral of the distribution."""
+        m, c, _ = self._cna_tables
+        return np.interp(mach, m, c)
+
+    def xcp(self, mach):
+        """Centre-of-pressure station, m."""
+        m, _, x = self._cna_tables
+        return np.interp(mach, m, x)
+
+    # ------------------------------------------------------------------ modes
+    def modal_frequency(self, t):
+        """FEM frequencies of modes 1-3 at time ``t`` (array (..., 3)), Hz."""
+        f = self.fem.frequency
+        return np.stack([np.interp(t, f.time.values, f.values[:, k]) for k in range(f.shape[1])], axis=-1)
+
+    def modal_damping(self):
+        """Structural damping ratios of modes 1-3 (1)."""
+        return self.fem.damping.values.astype(float)
+
+    def mode_shape(self, t, x):
+        """Mode shapes Phi_k(x) at time ``t`` (kg-1/2), shape (len(x), 3)."""
+        s = self.fem.shape.interp(time=float(t)).interp(x=np.atleast_1d(x))
+        return s.transpose("x", "mode").values
+
+    def mode_slope(self, t, x):
+        """Mode-shape slopes dPhi_k/dx at time ``t`` (rad m-1 kg-1/2), shape (len(x), 3)."""
+        s = self.fem.slope.interp(time=float(t)).interp(x=np.atleast_1d(x))
+        return s.transpose("x", "mode").values
+
+    def cna_phi(self, t, mach):
+        """Aero-elastic integrals CNaPhi_k = integral of Phi_k(x) dCNa/dx(x) dx, kg-1/2 rad-1, modes 1-3."""
+        x = self.aero_normal.x.values
+        phi = self.mode_shape(t, x)
+        return np.trapezoid(phi * self.dcna_dx(mach)[:, None], x, axis=0)
+
+    # ------------------------------------------------------------------ sensors
+    @property
+    def stations(self) -> dict:
+        """Sensor stations, m: ``ins``, ``lins`` and ``acc`` (array)."""
+        return {
+            "ins": self.q("sensors", "ins_station"),
+            "lins": self.q("sensors", "lins_station"),
+            "acc": np.atleast_1d(self.q("sensors", "accelerometer_stations")),
+        }
+
+
+def load_mission(path) -> Mission:
+    """Load and validate ``config/missions/{mission}.yaml``.
+
+    Raises
+    ------
+    MissionError
+        Naming the file and key for any schema violation or unreadable data file.
+    """
+    path = Path(path).resolve()
+    data = load_yaml(path)
+    try:
+        validate(data, "mission", path)
+    except MissionError:
+        raise
+    except Exception as e:  # ConfigError from validate: re-type as MissionError
+        raise MissionError(str(e)) from e
+    stations = data["sensors"]["accelerometer_stations"]["value"]
+    if not isinstance(stations, list) or len(stations) < 4:
+        raise MissionError(f"{path}: key sensors.accelerometer_stations: expected at least 4 stations")
+    for key, rel in data["vehicle"]["files"].items():
+        p = Path(rel) if Path(rel).is_absolute() else path.parent / rel
+        if not p.is_file():
+            raise MissionError(f"{path}: key vehicle.files.{key}: file not found: {p}")
+    return Mission(data["mission"], data, path)
