@@ -1,0 +1,178 @@
+"""Campaign summary: one HTML table of every mission's discrepancy, cause and gain from verdict.json files."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+from .errors import ConfigError
+from .report import Link, Report
+
+__all__ = ["read_verdict", "campaign_rows", "write_campaign", "register_cli"]
+
+_UNEXPLAINED = "unexplained by the listed causes"
+_NOTHING = "nothing to explain (nominal reconstruction agrees with the flight)"
+
+
+def _get(d: dict, key: str, path, where: str, types):
+    if not isinstance(d, dict) or key not in d:
+        raise ConfigError(f"{path}: verdict key {where + key!r} missing (schema: docs/verdict.md)")
+    v = d[key]
+    if not isinstance(v, types):
+        names = "/".join(t.__name__ for t in (types if isinstance(types, tuple) else (types,)))
+        raise ConfigError(f"{path}: verdict key {where + key!r} is {type(v).__name__}, expected {names}")
+    return v
+
+
+def read_verdict(path) -> dict:
+    """Read and check one ``verdict.json`` (the keys the campaign summary uses).
+
+    Parameters
+    ----------
+    path : path-like
+        A verdict file following the schema of docs/verdict.md.
+
+    Returns
+    -------
+    dict
+        The parsed verdict.
+
+    Raises
+    ------
+    ConfigError
+        Unreadable JSON, or a missing or mistyped ``mission``, ``discrepancy``,
+        ``discrepancy.ratio``, ``discrepancy.explained``, ``cause`` or ``hypotheses`` key
+        (``gain`` may be absent or null when there is nothing to explain).
+    """
+    path = Path(path)
+    try:
+        v = json.loads(path.read_text())
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read verdict ({e.strerror})") from e
+    except ValueError as e:
+        raise ConfigError(f"{path}: verdict is not valid JSON ({e})") from e
+    if not isinstance(v, dict):
+        raise ConfigError(f"{path}: verdict must be a JSON object, got {type(v).__name__}")
+    _get(v, "mission", path, "", str)
+    disc = _get(v, "discrepancy", path, "", dict)
+    _get(disc, "ratio", path, "discrepancy.", (int, float))
+    _get(disc, "explained", path, "discrepancy.", bool)
+    cause = _get(v, "cause", path, "", list)
+    if not all(isinstance(c, str) for c in cause):
+        raise ConfigError(f"{path}: verdict key 'cause' must be a list of hypothesis names")
+    _get(v, "hypotheses", path, "", dict)
+    gain = v.get("gain")
+    if gain is not None and not isinstance(gain, dict):
+        raise ConfigError(f"{path}: verdict key 'gain' is {type(gain).__name__}, expected object or null")
+    return v
+
+
+def _cause_text(v: dict) -> str:
+    if v["cause"]:
+        return ", ".join(v["cause"])
+    return _NOTHING if v["discrepancy"]["explained"] else _UNEXPLAINED
+
+
+def campaign_rows(verdicts: list[dict]) -> list[dict]:
+    """Summary rows (mission, ratio, cause, gain), sorted by mission name.
+
+    Parameters
+    ----------
+    verdicts : list of dict
+        Parsed verdicts (:func:`read_verdict`).
+
+    Returns
+    -------
+    list of dict
+        Keys ``mission``, ``discrepancy_ratio`` (flight over nominal 4 Hz peak, 1),
+        ``cause`` (plain words), ``gain_metric``, ``gain_nominal``, ``gain_extended``,
+        ``gain_improvement``.
+    """
+    rows = []
+    for v in sorted(verdicts, key=lambda v: v["mission"]):
+        gain = v.get("gain") or {}
+        rows.append({
+            "mission": v["mission"],
+            "discrepancy_ratio": float(v["discrepancy"]["ratio"]),
+            "cause": _cause_text(v),
+            "gain_metric": gain.get("metric"),
+            "gain_nominal": gain.get("nominal"),
+            "gain_extended": gain.get("extended"),
+            "gain_improvement": gain.get("improvement"),
+        })
+    return rows
+
+
+def write_campaign(verdict_paths: list, out_html, *, title: str = "postflight campaign summary") -> Path:
+    """Write the campaign summary HTML from several ``verdict.json`` files.
+
+    Parameters
+    ----------
+    verdict_paths : list of path-like
+        One verdict per mission (``results/{mission}/verdict.json``).
+    out_html : path-like
+        HTML file to write (e.g. ``results/campaign.html``); self-contained, with a link
+        to each mission's ``report.html`` next to its verdict (relative path).
+    title : str
+        Document title.
+
+    Returns
+    -------
+    pathlib.Path
+        ``out_html``.
+
+    Raises
+    ------
+    ConfigError
+        No verdict given, a malformed verdict, or two verdicts for the same mission.
+    """
+    if not verdict_paths:
+        raise ConfigError("campaign: no verdict.json given")
+    out_html = Path(out_html)
+    verdicts, where = [], {}
+    for p in verdict_paths:
+        v = read_verdict(p)
+        if v["mission"] in where:
+            raise ConfigError(f"{p}: mission {v['mission']!r} already given by {where[v['mission']]}")
+        where[v["mission"]] = Path(p)
+        verdicts.append(v)
+    rows = campaign_rows(verdicts)
+    base = out_html.parent.resolve()
+    for r in rows:
+        report = where[r["mission"]].resolve().parent / "report.html"
+        r["report"] = Link("report", Path(os.path.relpath(report, base)).as_posix())
+
+    rep = Report(title, subtitle=f"{len(rows)} missions")
+    s = rep.section("summary", "Summary")
+    s.paragraph("One row per mission: the ratio of the flight's first-mode band peak to the nominal "
+                "reconstruction's, the cause named by the verdict, and the gain of the extended model "
+                "on the verdict's metric.")
+    s.table(rows, columns=["mission", "discrepancy_ratio", "cause", "gain_metric", "gain_nominal",
+                           "gain_extended", "gain_improvement", "report"],
+            headers={"discrepancy_ratio": "discrepancy (flight/nominal)", "gain_metric": "gain metric",
+                     "gain_nominal": "nominal", "gain_extended": "extended",
+                     "gain_improvement": "improvement"},
+            caption="Discrepancy, cause and gain per mission", id="campaign-summary", fmt=".3g")
+
+    names = sorted({h for v in verdicts for h in v["hypotheses"]})
+    h = rep.section("hypotheses", "Hypothesis status per mission")
+    h.table([{"mission": v["mission"],
+              **{n: (v["hypotheses"][n].get("status") if isinstance(v["hypotheses"].get(n), dict) else None)
+                 for n in names}}
+             for v in sorted(verdicts, key=lambda v: v["mission"])],
+            columns=["mission", *names], caption="Status of each hypothesis", id="campaign-hypotheses")
+    return rep.write(out_html)
+
+
+def _cmd_campaign(args) -> int:
+    print(write_campaign(args.verdicts, args.out))
+    return 0
+
+
+def register_cli(subparsers) -> None:
+    """Add the ``campaign`` subcommand."""
+    p = subparsers.add_parser("campaign", help="summary table of several missions' verdicts (HTML)")
+    p.add_argument("verdicts", nargs="+", metavar="VERDICT.json", help="verdict files, one per mission")
+    p.add_argument("--out", required=True, help="HTML summary to write (e.g. results/campaign.html)")
+    p.set_defaults(func=_cmd_campaign)
