@@ -238,7 +238,7 @@ def figure_caption(fig_id: str, caption_dir=None) -> str:
     -------
     str
         The caption, inline reST markup and comment lines stripped (the paper's figure
-        number is added by :meth:`Section.figure`, from :data:`FIGURES`).
+        number, when any, is part of the caption text).
 
     Raises
     ------
@@ -423,8 +423,7 @@ class Section:
                     caption = ""
         self._report._figure_ids.append(id)
         number = len(self._report._figure_ids)
-        paper = FIGURES.get(id, ("", ""))[1]
-        label = f"Figure {number}." + (f" (paper {paper})" if paper else "")
+        label = f"Figure {number}."  # the caption files name the paper's figure themselves
         data = base64.b64encode(png).decode("ascii")
         alt = caption.split(". ")[0] if caption else id
         self.blocks.append(
