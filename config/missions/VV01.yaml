@@ -36,7 +36,7 @@ atmosphere:
 trajectory:
   vertical_rise: {value: 5.0, unit: s, source: "assumption: tower clearance"}
   kick_duration: {value: 10.0, unit: s, source: "assumption: pitch-over manoeuvre length"}
-  kick_angle: {value: 2.2, unit: degree, source: "assumption: tuned so that Mach 1 falls at 30.7 s and max-q near 53 s (public VV01 events)"}
+  kick_angle: {value: 11.0, unit: degree, source: "assumption: tuned (postflight trajectory, tropical atmosphere) so that Mach 1 falls near 30.7 s and burnout near 57 km / 1.7 km/s (public VV01); max-q then falls at 43.5 s, 9.3 km, earlier than the public 53 s (see docs/trajectory-and-winds.md)"}
   end_time: {value: 116.0, unit: s, source: "assumption: covers separation at 114.8 s (public)"}
 
 sensors:
