@@ -218,15 +218,12 @@ def _scan(buf, pos, explen, T, recs):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
-def _fill(buf, offsets, starts, nvals, nfields, out):  # pragma: no cover - compiled
-    """Copy big-endian float32 payloads into out (uint32 view), frame i at sample starts[i]."""
+def _fill(buf, offsets, starts, nbytes, sample_bytes, out):  # pragma: no cover - compiled
+    """Copy raw payloads into out (uint8 view of a big-endian array), frame i at sample starts[i]."""
     for i in range(offsets.size):
         p = offsets[i] + HEADER_SIZE
-        o = starts[i] * nfields
-        for j in range(nvals):
-            b = p + 4 * j
-            out[o + j] = ((np.int64(buf[b]) << 24) | (np.int64(buf[b + 1]) << 16)
-                          | (np.int64(buf[b + 2]) << 8) | np.int64(buf[b + 3]))
+        o = starts[i] * sample_bytes
+        out[o:o + nbytes] = buf[p:p + nbytes]
 
 
 # --------------------------------------------------------------------------- meta.yaml
@@ -803,24 +800,22 @@ def _assemble(scans: list[_FileScan], meta: dict):
             log.warning("channel %s: %d frames overlap in time an earlier frame (later one wins)",
                         name, q["overlaps"])
         nsamp = int(start[-1]) + spf
-        out = np.full((nsamp, nfields), np.nan, np.float32)
-        flat = out.reshape(-1).view(np.uint32)
+        # payload bytes go into a big-endian array (pre-filled with NaN), then one fast astype
+        raw = np.full((nsamp, nfields), np.nan, ">f4")
+        flat = raw.reshape(-1).view(np.uint8)
         for fi in np.unique(fidx):
             m = fidx == fi
-            _fill(scans[fi].buf, offs[m], start[m], spf * nfields, nfields, flat)
+            _fill(scans[fi].buf, offs[m], start[m], spf * nfields * 4, nfields * 4, flat)
         # trim the NaN padding of the last frame (never inner samples)
-        tail = out[nsamp - spf:]
-        allnan = np.isnan(tail).all(axis=1)
+        allnan = np.isnan(raw[nsamp - spf:]).all(axis=1)
         ntrim = 0
         while ntrim < spf and allnan[spf - 1 - ntrim]:
             ntrim += 1
-        out = out[:nsamp - ntrim]
+        out = raw[:nsamp - ntrim].astype(np.float32)
         q["frames_used"] = int(offs.size)
         q["samples"] = int(out.shape[0])
-        cover = np.zeros(nsamp + 1, np.int64)
-        np.add.at(cover, start, 1)
-        np.add.at(cover, start + spf, -1)
-        q["missing_samples"] = int(np.count_nonzero(np.cumsum(cover)[:out.shape[0]] == 0))
+        covered = int(np.minimum(dstart, spf).sum()) + spf - ntrim  # starts are sorted
+        q["missing_samples"] = int(out.shape[0] - covered)
         time = ref * 1e-6 + np.arange(out.shape[0]) / fs
         groups[name] = _dataset(name, meta, time, out)
     quality = {"format": "PFTM-1", "files": files_q, "stream": stream_q, "channels": chan_q}
