@@ -274,7 +274,7 @@ def wind_spectrum(altitude, u, v, band=(50.0, 2000.0), fit=(100.0, 2000.0), alt_
         kk = k[inb]
         used = (step, (float(lo), float(hi)),
                 (float(1 / kk.max()) if kk.size else float("nan"), float(1 / kk.min()) if kk.size else float("nan")))
-    if used[2][0] > band[0] * 1.01:
+    if 2.0 * used[0] > band[0]:
         log.warning("wind_spectrum: grid step %.1f m resolves wavelengths only down to %.0f m (band %s)",
                     used[0], used[2][0], band)
     return WindSpectrum(rms, slope, k_out, psds, used[0], used[1], tuple(band), tuple(fit), used[2])
