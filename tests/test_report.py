@@ -182,6 +182,15 @@ def test_table_cell_formatting():
         assert cell in text
 
 
+def test_named_figure_goes_to_its_section():
+    rep = mission_report("VV01")
+    sec = rep.named_figure("nichols", _line_figure("k", 0))
+    assert sec.id == "control" and rep.figure_ids == ["nichols"]
+    assert figure_caption("nichols") in rep.to_html().replace("&#x27;", "'")
+    with pytest.raises(KeyError, match="unknown figure id"):
+        rep.named_figure("bode", _line_figure("k", 0))
+
+
 def test_real_flight_scorecard_says_so():
     text = mission_report("X", synthetic=False).to_html()
     assert "no scenario truth" in text

@@ -448,7 +448,7 @@ def _cmd_verify(args) -> int:
 
 
 def register_cli(subparsers) -> None:
-    """Add the ``archive`` and ``verify`` subcommands."""
+    """Add the ``archive`` and ``verify`` subcommands to ``subparsers`` (the CLI's argparse sub-parsers)."""
     p = subparsers.add_parser("archive", help="write a mission's deterministic audit archive (tar.gz + MANIFEST)")
     p.add_argument("--mission", required=True, help="mission name, the archive's root directory")
     p.add_argument("--results", required=True, help="results/{mission}/ directory to archive")

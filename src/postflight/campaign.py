@@ -171,7 +171,7 @@ def _cmd_campaign(args) -> int:
 
 
 def register_cli(subparsers) -> None:
-    """Add the ``campaign`` subcommand."""
+    """Add the ``campaign`` subcommand to ``subparsers`` (the CLI's argparse sub-parsers)."""
     p = subparsers.add_parser("campaign", help="summary table of several missions' verdicts (HTML)")
     p.add_argument("verdicts", nargs="+", metavar="VERDICT.json", help="verdict files, one per mission")
     p.add_argument("--out", required=True, help="HTML summary to write (e.g. results/campaign.html)")

@@ -257,6 +257,15 @@ class Section:
     """One report section: an id (the HTML anchor), a title and an ordered list of blocks.
 
     Build it through :meth:`Report.section`; every adder returns the section so calls chain.
+
+    Parameters
+    ----------
+    report : Report
+        The report the section belongs to (figure ids and numbers are report-wide).
+    ident : str
+        Section id, the HTML ``id`` of its ``<section>``.
+    title : str
+        Heading shown in the document and its table of contents.
     """
 
     def __init__(self, report: "Report", ident: str, title: str):
@@ -267,27 +276,57 @@ class Section:
 
     # -- text
     def heading(self, text: str) -> "Section":
-        """Add a sub-heading (``<h3>``)."""
+        """Add a sub-heading (``<h3>``).
+
+        Parameters
+        ----------
+        text : str
+            Heading text (escaped).
+        """
         self.blocks.append(f"<h3>{_esc(text)}</h3>")
         return self
 
     def paragraph(self, text: str) -> "Section":
-        """Add a paragraph; ``text`` is escaped (no HTML passes through)."""
+        """Add a paragraph.
+
+        Parameters
+        ----------
+        text : str
+            Paragraph text, escaped (no HTML passes through).
+        """
         self.blocks.append(f"<p>{_esc(text)}</p>")
         return self
 
     def note(self, text: str) -> "Section":
-        """Add a highlighted note (escaped)."""
+        """Add a highlighted note.
+
+        Parameters
+        ----------
+        text : str
+            Note text (escaped).
+        """
         self.blocks.append(f'<div class="note"><strong>Note.</strong> {_esc(text)}</div>')
         return self
 
     def warning(self, text: str) -> "Section":
-        """Add a warning box (escaped), e.g. a stage whose output is missing."""
+        """Add a warning box, e.g. for a stage whose output is missing.
+
+        Parameters
+        ----------
+        text : str
+            Warning text (escaped).
+        """
         self.blocks.append(f'<div class="warning"><strong>Warning.</strong> {_esc(text)}</div>')
         return self
 
     def bullets(self, items) -> "Section":
-        """Add a bulleted list of escaped strings."""
+        """Add a bulleted list.
+
+        Parameters
+        ----------
+        items : iterable of str
+            List items (each escaped).
+        """
         lis = "".join(f"<li>{_esc(i)}</li>" for i in items)
         self.blocks.append(f"<ul>{lis}</ul>")
         return self
@@ -357,9 +396,20 @@ class Section:
 
     def key_values(self, mapping: dict, *, caption: str | None = None, id: str | None = None,
                    mono: bool = False, fmt: str = ".6g") -> "Section":
-        """Add a two-column table of ``key: value`` pairs (keys kept in the given order).
+        """Add a two-column table of ``key: value`` pairs.
 
-        ``mono=True`` sets values in a monospace font (hashes, commits).
+        Parameters
+        ----------
+        mapping : dict
+            Rows, in the dict's order; values are formatted as in :meth:`table`.
+        caption : str or None
+            Table caption (escaped).
+        id : str or None
+            HTML id of the table.
+        mono : bool
+            Set values in a monospace font (hashes, commits).
+        fmt : str
+            Format spec of float values.
         """
         out = ['<table class="kv"' + (f' id="{_check_id(id, "table")}"' if id else "") + ">"]
         if caption:
@@ -485,6 +535,35 @@ class Report:
             return self._sections[id]
         except KeyError:
             raise KeyError(f"no section {id!r} (sections: {', '.join(self._sections)})") from None
+
+    def named_figure(self, fig_id: str, fig, *, caption: str | None = None, dpi: int = 100) -> Section:
+        """Embed one of the report's named figures (:data:`FIGURES`) in its own section.
+
+        Parameters
+        ----------
+        fig_id : str
+            A key of :data:`FIGURES` (e.g. ``"nichols"``); the figure goes to the section
+            listed there, which must exist (see :func:`mission_report`).
+        fig : matplotlib.figure.Figure or path-like or bytes
+            As for :meth:`Section.figure`.
+        caption : str or None
+            ``None`` uses ``workflow/report/{fig_id}.rst``.
+        dpi : int
+            Resolution when ``fig`` is a Figure, dots per inch.
+
+        Returns
+        -------
+        Section
+            The section that received the figure.
+
+        Raises
+        ------
+        KeyError
+            Unknown ``fig_id``, or its section is not in this report.
+        """
+        if fig_id not in FIGURES:
+            raise KeyError(f"unknown figure id {fig_id!r} (expected one of: {', '.join(FIGURES)})")
+        return self[FIGURES[fig_id][0]].figure(fig, caption, id=fig_id, dpi=dpi)
 
     @property
     def sections(self) -> list[Section]:
