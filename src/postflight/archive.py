@@ -23,6 +23,7 @@ import json
 import logging
 import os
 import posixpath
+import re
 import tarfile
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
@@ -45,6 +46,7 @@ ARCHIVE_FORMAT = "postflight-archive-1"
 _MTIME = 0
 _FILE_MODE = 0o644
 _CHUNK = 1 << 20
+_DRIVE = re.compile(r"^[A-Za-z]:")
 
 
 # ----------------------------------------------------------------------------- building
@@ -304,7 +306,7 @@ class VerifyReport:
 
 def _check_name(name: str, path) -> None:
     """Refuse absolute member names and any ``..`` component."""
-    if not name or name.startswith("/") or name.startswith("\\") or (len(name) > 1 and name[1] == ":"):
+    if not name or name.startswith("/") or name.startswith("\\") or _DRIVE.match(name):
         raise ArchiveError(f"{path}: member {name!r} has an absolute path (refused)")
     parts = PurePosixPath(name.replace("\\", "/")).parts
     if ".." in parts:
@@ -314,7 +316,7 @@ def _check_name(name: str, path) -> None:
 def _check_link(m: tarfile.TarInfo, root: str, path) -> None:
     """Refuse links whose target lies outside the archive root."""
     target = m.linkname
-    if not target or target.startswith("/") or (len(target) > 1 and target[1] == ":"):
+    if not target or target.startswith("/") or _DRIVE.match(target):
         raise ArchiveError(f"{path}: member {m.name!r} links to absolute path {target!r} (refused)")
     if m.issym():
         resolved = posixpath.normpath(posixpath.join(posixpath.dirname(m.name), target))
