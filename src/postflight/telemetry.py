@@ -664,7 +664,7 @@ def _scan_stream(data, meta, filename) -> _FileScan:
     explen = _explen(meta)
     chunks = []
     pos = 0
-    cap = n // (HEADER_SIZE + CRC_SIZE + int(max(explen.max(), 0))) + 64
+    cap = n // (HEADER_SIZE + CRC_SIZE + int(explen[explen >= 0].min())) + 64
     while pos < n:
         recs = np.empty((cap, 4), np.int64)
         k, pos = _scan(buf, pos, explen, _T, recs)
@@ -801,7 +801,10 @@ def _assemble(scans: list[_FileScan], meta: dict):
                         name, q["overlaps"])
         nsamp = int(start[-1]) + spf
         # payload bytes go into a big-endian array (pre-filled with NaN), then one fast astype
-        raw = np.full((nsamp, nfields), np.nan, ">f4")
+        raw = np.empty((nsamp, nfields), ">f4")
+        ends = np.maximum.accumulate(start + spf)
+        for a, b in zip(ends[:-1][start[1:] > ends[:-1]], start[1:][start[1:] > ends[:-1]]):
+            raw[a:b] = np.nan  # only the samples no frame covers
         flat = raw.reshape(-1).view(np.uint8)
         for fi in np.unique(fidx):
             m = fidx == fi
