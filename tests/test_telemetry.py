@@ -201,7 +201,7 @@ def check_intact(groups, meta, intact):
         assert_array_equal(as_array(ds, meta, name)[i:i + spf], x)
 
 
-FRAMES, _ = frames_of()
+FRAMES, FLIGHT = frames_of()
 VICTIM = 5  # a frame in the middle of the stream
 
 
@@ -395,4 +395,14 @@ def test_fuzzed_stream_never_loses_intact_frames(ops):
         assert not intact, f"raised {e} although {len(intact)} frames were intact"
         return
     check_intact(groups, META, intact)
-    assert q["stream"]["frames_read"] == len(intact) + sum(op[0] == "dup" for op in ops)
+    # A truncated frame can still verify when the byte that follows equals its lost CRC byte
+    # (then its data is genuine): so at least the intact frames are read, and nothing decoded
+    # differs from what was recorded.
+    assert q["stream"]["frames_read"] >= len(intact) + sum(op[0] == "dup" for op in ops)
+    for name, ds in groups.items():
+        t0, x = FLIGHT[name]
+        fs = META["channels"][name]["sample_rate_hz"]
+        got = as_array(ds, META, name)
+        i = np.round((ds["time"].values - t0) * fs).astype(int)
+        ok = ~np.isnan(got).all(axis=1)
+        assert_array_equal(got[ok], x[i[ok]])
