@@ -597,6 +597,8 @@ def write_telemetry(directory, meta: dict, channels: dict, *, files: int = 1, fa
             rep["bytes_skipped"] += len(b)
         elif kind == "truncate":
             k = int(rng.integers(1, len(frame)))
+            if k == len(frame) - 1 and frame[-1] == _SYNC_BYTE0:
+                k -= 1  # else the next frame's first byte would restore the frame exactly
             pieces.append(frame[:k])
             rep["truncated"][c] += 1
             lost[c].append(j)
