@@ -1,0 +1,596 @@
+"""Spectra, band-pass views, envelopes, bursts, narrow-band lines and in-band transfer estimates."""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, NamedTuple
+
+import numpy as np
+import xarray as xr
+from scipy import signal
+
+__all__ = [
+    "welch_psd",
+    "spectrogram",
+    "bandpass",
+    "lowpass",
+    "tracked_bandpass_envelope",
+    "Burst",
+    "detect_bursts",
+    "band_level_vs_time",
+    "LineResult",
+    "narrowband_line",
+    "TransferResult",
+    "transfer_at",
+    "envelope_correlation_time",
+    "analyse_spectra",
+]
+
+logger = logging.getLogger(__name__)
+
+
+# ----------------------------------------------------------------------------- helpers
+def _check_fs(fs) -> float:
+    fs = float(fs)
+    if not np.isfinite(fs) or fs <= 0:
+        raise ValueError(f"fs must be a positive sampling rate in Hz, got {fs!r}")
+    return fs
+
+
+def _default_nperseg(n: int, fs: float, seconds: float = 4.0) -> int:
+    """Power of two closest above ``seconds * fs`` samples, capped at ``n``."""
+    target = max(8, int(2 ** np.ceil(np.log2(max(seconds * fs, 8)))))
+    return int(min(n, target))
+
+
+def _finite_runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Half-open index ranges ``[i0, i1)`` of the runs where ``mask`` is True."""
+    m = np.concatenate([[False], np.asarray(mask, bool), [False]])
+    d = np.diff(m.astype(np.int8))
+    starts = np.flatnonzero(d == 1)
+    ends = np.flatnonzero(d == -1)
+    return list(zip(starts.tolist(), ends.tolist()))
+
+
+def _sosfiltfilt_nan(sos: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Zero-phase filter of a 1-D array run by run of finite samples; NaN stay NaN.
+
+    A run too short for the filter's edge padding (``3 * (2 * n_sections + 1)``
+    samples) is returned as NaN.
+    """
+    out = np.full(x.shape, np.nan, dtype=np.result_type(x.dtype, np.float64))
+    padlen = 3 * (2 * len(sos) + 1)
+    for i0, i1 in _finite_runs(np.isfinite(x)):
+        if i1 - i0 <= padlen:
+            continue
+        out[i0:i1] = signal.sosfiltfilt(sos, x[i0:i1], padlen=padlen)
+    return out
+
+
+def _apply_last_axis(func, x: np.ndarray, axis: int) -> np.ndarray:
+    x = np.moveaxis(np.asarray(x), axis, -1)
+    flat = x.reshape(-1, x.shape[-1])
+    out = np.stack([func(row) for row in flat]) if flat.shape[0] else flat.astype(float)
+    return np.moveaxis(out.reshape(x.shape), -1, axis)
+
+
+def _center_on_t(t: np.ndarray, f_center) -> np.ndarray:
+    if callable(f_center):
+        fc = np.asarray(f_center(t), dtype=float)
+    else:
+        fc = np.asarray(f_center, dtype=float)
+        if fc.ndim == 0:
+            fc = np.full(t.shape, float(fc))
+    if fc.shape != t.shape:
+        raise ValueError(
+            f"f_center must be a scalar, a callable of t or an array on t (shape {t.shape}), "
+            f"got shape {fc.shape}"
+        )
+    if not np.all(np.isfinite(fc)) or np.any(fc <= 0):
+        raise ValueError("f_center must be finite and positive (Hz) at every sample")
+    return fc
+
+
+def _heterodyne(t, x, fs, fc, bandwidth):
+    """Complex demodulation: baseband ``z`` with ``x ~ Re(2 z exp(i phase))``."""
+    phase = 2 * np.pi * np.concatenate([[0.0], np.cumsum(0.5 * (fc[1:] + fc[:-1]) * np.diff(t))])
+    rot = np.exp(-1j * phase)
+    sos = signal.butter(4, 0.5 * bandwidth, btype="lowpass", fs=fs, output="sos")
+    zr = _sosfiltfilt_nan(sos, x * rot.real)
+    zi = _sosfiltfilt_nan(sos, x * rot.imag)
+    return zr + 1j * zi, phase
+
+
+# ----------------------------------------------------------------------------- spectra
+def welch_psd(x, fs, nperseg=None, axis=-1):
+    """One-sided Welch power spectral density, NaN-aware.
+
+    Hann window, 50 % overlap, constant detrend per segment, density scaling; a
+    segment that contains a NaN sample is left out of the average (equal to
+    :func:`scipy.signal.welch` when there is no NaN).
+
+    Parameters
+    ----------
+    x : array_like
+        Signal, any units ``[u]``.
+    fs : float, Hz
+        Sampling rate.
+    nperseg : int, optional
+        Segment length, samples. ``None`` takes the power of two at or above 4 s of
+        data (0.25 Hz resolution or finer), capped at the record length.
+    axis : int
+        Time axis of ``x``.
+
+    Returns
+    -------
+    f : ndarray, Hz
+        Frequencies.
+    pxx : ndarray, [u]^2/Hz
+        PSD, ``axis`` replaced by frequency; NaN where no segment is complete.
+    """
+    fs = _check_fs(fs)
+    x = np.asarray(x, dtype=float)
+    n = x.shape[axis]
+    if nperseg is None:
+        nperseg = _default_nperseg(n, fs)
+    nperseg = int(nperseg)
+    if not 2 <= nperseg <= n:
+        raise ValueError(f"nperseg must be in [2, {n}] (record length), got {nperseg}")
+    if np.all(np.isfinite(x)):
+        return signal.welch(x, fs=fs, nperseg=nperseg, axis=axis)
+    f, _, sxx = signal.spectrogram(x, fs=fs, window="hann", nperseg=nperseg,
+                                   noverlap=nperseg // 2, detrend="constant",
+                                   scaling="density", axis=axis, mode="psd")
+    # spectrogram puts frequency where axis was and segments last
+    good = np.isfinite(sxx).all(axis=-2 if sxx.ndim > 1 else 0, keepdims=True)
+    with np.errstate(invalid="ignore"):
+        num = np.where(good, sxx, 0.0).sum(axis=-1)
+        den = good.sum(axis=-1)
+        pxx = np.where(den > 0, num / np.maximum(den, 1), np.nan)
+    if axis not in (-1, x.ndim - 1):
+        pxx = np.moveaxis(pxx, -1, axis)
+    return f, pxx
+
+
+def spectrogram(x, fs, window_s=4.0, overlap=0.75):
+    """Short-time PSD of a 1-D signal.
+
+    Parameters
+    ----------
+    x : array_like
+        Signal ``[u]``, 1-D.
+    fs : float, Hz
+        Sampling rate.
+    window_s : float, s
+        Segment length (frequency resolution ``1 / window_s``).
+    overlap : float, 1
+        Fraction of overlap of consecutive segments, in ``[0, 1)``.
+
+    Returns
+    -------
+    f : ndarray, Hz
+    t : ndarray, s
+        Segment centres from the first sample.
+    sxx : ndarray, [u]^2/Hz
+        Shape ``(len(f), len(t))``; NaN in segments containing NaN.
+    """
+    fs = _check_fs(fs)
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1:
+        raise ValueError(f"spectrogram expects a 1-D signal, got shape {x.shape}")
+    if not 0 <= overlap < 1:
+        raise ValueError(f"overlap must be in [0, 1), got {overlap!r}")
+    nper = int(round(window_s * fs))
+    if not 2 <= nper <= x.size:
+        raise ValueError(f"window_s={window_s} s gives {nper} samples; record has {x.size}")
+    return signal.spectrogram(x, fs=fs, window="hann", nperseg=nper,
+                              noverlap=int(round(overlap * nper)), detrend="constant",
+                              scaling="density", mode="psd")
+
+
+# ----------------------------------------------------------------------------- filters
+def bandpass(x, fs, f_lo, f_hi, order=4, axis=-1):
+    """Zero-phase Butterworth band-pass (``sosfiltfilt``), NaN-aware.
+
+    Each run of finite samples is filtered on its own; NaN samples stay NaN, and runs
+    shorter than the filter's edge padding come back as NaN.
+
+    Parameters
+    ----------
+    x : array_like
+        Signal ``[u]``.
+    fs : float, Hz
+        Sampling rate.
+    f_lo, f_hi : float, Hz
+        Pass band edges (-3 dB of each pass, -6 dB after the forward-backward pass).
+        ``f_lo = 0`` gives a low-pass.
+    order : int
+        Butterworth order of each pass.
+    axis : int
+        Time axis.
+
+    Returns
+    -------
+    ndarray, [u]
+        Filtered signal.
+    """
+    fs = _check_fs(fs)
+    if not (0 <= f_lo < f_hi < fs / 2):
+        raise ValueError(f"band must satisfy 0 <= f_lo < f_hi < fs/2 = {fs / 2} Hz, got ({f_lo}, {f_hi})")
+    if f_lo == 0:
+        sos = signal.butter(order, f_hi, btype="lowpass", fs=fs, output="sos")
+    else:
+        sos = signal.butter(order, [f_lo, f_hi], btype="bandpass", fs=fs, output="sos")
+    return _apply_last_axis(lambda r: _sosfiltfilt_nan(sos, r), np.asarray(x, float), axis)
+
+
+def lowpass(x, fs, f_cut, order=4, axis=-1):
+    """Zero-phase Butterworth low-pass, NaN-aware (see :func:`bandpass`).
+
+    Parameters
+    ----------
+    x : array_like
+        Signal ``[u]``.
+    fs : float, Hz
+        Sampling rate.
+    f_cut : float, Hz
+        Cut-off.
+    order : int
+        Butterworth order of each pass.
+    axis : int
+        Time axis.
+
+    Returns
+    -------
+    ndarray, [u]
+    """
+    return bandpass(x, fs, 0.0, f_cut, order=order, axis=axis)
+
+
+def tracked_bandpass_envelope(t, x, fs, f_center, bandwidth):
+    """Band-pass around a time-varying centre frequency, and its envelope.
+
+    Complex demodulation: ``z = LP[x exp(-i 2 pi int f_c dt)]`` with a zero-phase
+    4th-order Butterworth low-pass at ``bandwidth / 2``; the band signal is
+    ``Re(2 z exp(i phase))`` and the envelope (amplitude of the band component) is
+    ``2 |z|``. NaN gaps are preserved.
+
+    Parameters
+    ----------
+    t : array_like, s
+        Sample times (uniform, ``1 / fs`` apart).
+    x : array_like
+        Signal ``[u]`` on ``t``.
+    fs : float, Hz
+        Sampling rate.
+    f_center : float, array_like or callable, Hz
+        Centre frequency: a constant, an array on ``t`` or ``f_center(t)``.
+    bandwidth : float, Hz
+        Full pass-band width (the low-pass cut-off is half of it).
+
+    Returns
+    -------
+    band : ndarray, [u]
+        Band-passed signal.
+    envelope : ndarray, [u]
+        Amplitude of the band component (a sinusoid of amplitude ``A`` gives ``A``).
+    """
+    fs = _check_fs(fs)
+    t = np.asarray(t, float)
+    x = np.asarray(x, float)
+    if t.shape != x.shape or t.ndim != 1:
+        raise ValueError(f"t and x must be 1-D of the same shape, got {t.shape} and {x.shape}")
+    if not 0 < bandwidth < fs / 2:
+        raise ValueError(f"bandwidth must be in (0, fs/2) Hz, got {bandwidth!r}")
+    fc = _center_on_t(t, f_center)
+    z, phase = _heterodyne(t, x, fs, fc, bandwidth)
+    band = np.real(2 * z * np.exp(1j * phase))
+    return band, 2 * np.abs(z)
+
+
+# ----------------------------------------------------------------------------- bursts
+class Burst(NamedTuple):
+    """One excursion of an envelope above a threshold (times in s, amplitude in the envelope's units)."""
+
+    start: float
+    end: float
+    peak_time: float
+    peak_amplitude: float
+
+
+def detect_bursts(t, envelope, threshold, min_duration=0.0):
+    """Intervals where an envelope exceeds a threshold for at least ``min_duration``.
+
+    Parameters
+    ----------
+    t : array_like, s
+        Sample times.
+    envelope : array_like, [u]
+        Envelope (NaN counts as below threshold).
+    threshold : float, [u]
+        Detection level.
+    min_duration : float, s
+        Shortest burst kept.
+
+    Returns
+    -------
+    list of Burst
+        ``(start, end, peak_time, peak_amplitude)``, in time order.
+    """
+    t = np.asarray(t, float)
+    e = np.asarray(envelope, float)
+    if t.shape != e.shape:
+        raise ValueError(f"t and envelope must have the same shape, got {t.shape} and {e.shape}")
+    with np.errstate(invalid="ignore"):
+        above = np.nan_to_num(e, nan=-np.inf) > threshold
+    out = []
+    for i0, i1 in _finite_runs(above):
+        start, end = t[i0], t[i1 - 1]
+        if end - start < min_duration:
+            continue
+        k = i0 + int(np.argmax(e[i0:i1]))
+        out.append(Burst(float(start), float(end), float(t[k]), float(e[k])))
+    return out
+
+
+# ----------------------------------------------------------------------------- levels and lines
+def _window_starts(n: int, nwin: int, nstep: int) -> np.ndarray:
+    if nwin > n:
+        return np.zeros(0, int)
+    return np.arange(0, n - nwin + 1, nstep)
+
+
+def band_level_vs_time(t, x, fs, band, window_s, step_s=None):
+    """RMS of the band-passed signal in sliding windows.
+
+    Parameters
+    ----------
+    t : array_like, s
+        Sample times.
+    x : array_like, [u]
+        Signal on ``t``.
+    fs : float, Hz
+        Sampling rate.
+    band : (float, float), Hz
+        Pass band (zero-phase 4th-order Butterworth, see :func:`bandpass`).
+    window_s : float, s
+        Window length.
+    step_s : float, s, optional
+        Step between windows; ``None`` is ``window_s / 2``.
+
+    Returns
+    -------
+    time : ndarray, s
+        Window centres.
+    rms : ndarray, [u]
+        In-band RMS; NaN where more than half of the window is missing.
+    """
+    fs = _check_fs(fs)
+    t = np.asarray(t, float)
+    xb = bandpass(x, fs, band[0], band[1])
+    nwin = max(1, int(round(window_s * fs)))
+    nstep = max(1, int(round((window_s / 2 if step_s is None else step_s) * fs)))
+    starts = _window_starts(t.size, nwin, nstep)
+    tc = np.empty(starts.size)
+    rms = np.empty(starts.size)
+    for j, s in enumerate(starts):
+        seg = xb[s:s + nwin]
+        tc[j] = 0.5 * (t[s] + t[s + nwin - 1])
+        ok = np.isfinite(seg)
+        rms[j] = np.sqrt(np.mean(seg[ok] ** 2)) if ok.sum() > nwin / 2 else np.nan
+    return tc, rms
+
+
+class LineResult(NamedTuple):
+    """A spectral line: frequency (Hz), sinusoid amplitude ([u]) and line-to-background ratio (1)."""
+
+    frequency: float
+    amplitude: float
+    ratio: float
+
+
+def narrowband_line(t, x, fs, band, window_s=8.0):
+    """Detect a spectral line (limit cycle) in a band.
+
+    Welch PSD with segments of ``window_s`` (Hann, resolution ``1/window_s``); the
+    line frequency is the in-band PSD maximum refined by a parabola on the log-PSD;
+    its amplitude comes from the power in the Hann main lobe (peak +- 2 bins) minus
+    the background (median in-band PSD), ``A = sqrt(2 P)``.
+
+    Parameters
+    ----------
+    t : array_like, s
+        Sample times (used for the length check only).
+    x : array_like, [u]
+        Signal.
+    fs : float, Hz
+        Sampling rate.
+    band : (float, float), Hz
+        Search band.
+    window_s : float, s
+        Welch segment length.
+
+    Returns
+    -------
+    LineResult
+        ``frequency`` (Hz), ``amplitude`` ([u], of a sinusoid ``A sin``), ``ratio``
+        = peak PSD / median in-band PSD (1). A white background gives a ratio of a
+        few; a clean line gives orders of magnitude.
+    """
+    fs = _check_fs(fs)
+    x = np.asarray(x, float)
+    if np.asarray(t).shape != x.shape:
+        raise ValueError("t and x must have the same shape")
+    nper = int(round(window_s * fs))
+    f, p = welch_psd(x, fs, nperseg=min(nper, x.size))
+    df = f[1] - f[0]
+    sel = np.flatnonzero((f >= band[0]) & (f <= band[1]))
+    if sel.size < 5:
+        raise ValueError(f"band {band} Hz holds {sel.size} PSD bins at {df:.3g} Hz resolution; need >= 5")
+    pb = p[sel]
+    k = int(np.nanargmax(pb))
+    i = sel[k]
+    fpk = f[i]
+    if 0 < i < f.size - 1 and np.all(p[i - 1:i + 2] > 0):
+        a, b, c = np.log(p[i - 1:i + 2])
+        den = a - 2 * b + c
+        if den < 0:
+            fpk = f[i] + 0.5 * (a - c) / den * df
+    bg = float(np.nanmedian(pb))
+    lobe = p[max(0, i - 2):i + 3]
+    power = max(float(np.sum(lobe - bg) * df), 0.0)
+    return LineResult(float(fpk), float(np.sqrt(2 * power)), float(pb[k] / bg) if bg > 0 else np.inf)
+
+
+# ----------------------------------------------------------------------------- transfer
+@dataclass
+class TransferResult:
+    """In-band transfer estimate of ``x_out`` relative to ``x_in`` in windows.
+
+    Attributes
+    ----------
+    time : ndarray, s
+        Window centres.
+    gain : ndarray, [out]/[in]
+        ``|H1|``.
+    phase : ndarray, rad
+        ``arg H1`` (positive: output leads).
+    coherence : ndarray, 1
+        Magnitude-squared coherence in the band.
+    gain_std, phase_std : ndarray, [out]/[in] and rad
+        Standard errors of the H1 estimate, ``sqrt(1 - g2) / (sqrt(g2) sqrt(2 nd))``
+        (Bendat & Piersol, random error of the gain factor and phase).
+    n_averages : ndarray, 1
+        Effective number of independent averages ``nd = window_s * bandwidth``.
+    """
+
+    time: np.ndarray
+    gain: np.ndarray
+    phase: np.ndarray
+    coherence: np.ndarray
+    gain_std: np.ndarray
+    phase_std: np.ndarray
+    n_averages: np.ndarray
+
+    def plot(self, ax=None):
+        """Gain with its +-2 sigma band against time on ``ax`` (created if None)."""
+        import matplotlib.pyplot as plt
+
+        ax = ax or plt.gca()
+        ax.plot(self.time, self.gain, "k.-", label="|H1|")
+        ax.fill_between(self.time, self.gain - 2 * self.gain_std, self.gain + 2 * self.gain_std,
+                        alpha=0.3, label="+-2 sigma")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("gain")
+        ax.legend()
+        return ax
+
+
+def transfer_at(t, x_in, x_out, fs, f_center, bandwidth, window_s, step_s=None):
+    """Gain and phase of ``x_out`` relative to ``x_in`` around a tracked frequency.
+
+    Both signals are complex-demodulated at the same (tracked) centre frequency and
+    low-passed at ``bandwidth / 2`` (as :func:`tracked_bandpass_envelope`); in each
+    window ``H1 = sum(z_out conj z_in) / sum |z_in|^2`` and the coherence is
+    ``|sum z_out conj z_in|^2 / (sum |z_in|^2 sum |z_out|^2)``. The baseband
+    signals decorrelate over ``1 / bandwidth``, so a window holds
+    ``nd = window_s * bandwidth`` independent averages.
+
+    Parameters
+    ----------
+    t : array_like, s
+        Sample times.
+    x_in, x_out : array_like
+        Input ``[in]`` and output ``[out]`` on ``t``.
+    fs : float, Hz
+        Sampling rate.
+    f_center : float, array_like or callable, Hz
+        Centre frequency (constant, on ``t`` or callable of ``t``).
+    bandwidth : float, Hz
+        Analysis bandwidth.
+    window_s : float, s
+        Window length.
+    step_s : float, s, optional
+        Window step; ``None`` is ``window_s / 2``.
+
+    Returns
+    -------
+    TransferResult
+    """
+    fs = _check_fs(fs)
+    t = np.asarray(t, float)
+    xi = np.asarray(x_in, float)
+    xo = np.asarray(x_out, float)
+    if not (t.shape == xi.shape == xo.shape) or t.ndim != 1:
+        raise ValueError(f"t, x_in and x_out must be 1-D of one shape, got {t.shape}, {xi.shape}, {xo.shape}")
+    fc = _center_on_t(t, f_center)
+    zi, _ = _heterodyne(t, xi, fs, fc, bandwidth)
+    zo, _ = _heterodyne(t, xo, fs, fc, bandwidth)
+    nwin = int(round(window_s * fs))
+    nstep = max(1, int(round((window_s / 2 if step_s is None else step_s) * fs)))
+    starts = _window_starts(t.size, nwin, nstep)
+    nd = max(window_s * bandwidth, 1.0)
+    out = {k: np.full(starts.size, np.nan) for k in ("time", "gain", "phase", "coh")}
+    for j, s in enumerate(starts):
+        a, b = zi[s:s + nwin], zo[s:s + nwin]
+        out["time"][j] = 0.5 * (t[s] + t[s + nwin - 1])
+        ok = np.isfinite(a) & np.isfinite(b)
+        if ok.sum() < nwin / 2:
+            continue
+        a, b = a[ok], b[ok]
+        sab = np.sum(b * np.conj(a))
+        saa = np.sum(np.abs(a) ** 2)
+        sbb = np.sum(np.abs(b) ** 2)
+        if saa <= 0 or sbb <= 0:
+            continue
+        h = sab / saa
+        out["gain"][j] = np.abs(h)
+        out["phase"][j] = np.angle(h)
+        out["coh"][j] = np.abs(sab) ** 2 / (saa * sbb)
+    g2 = np.clip(out["coh"], 1e-12, 1.0)
+    eps = np.sqrt(1 - g2) / (np.sqrt(g2) * np.sqrt(2 * nd))
+    return TransferResult(out["time"], out["gain"], out["phase"], out["coh"],
+                          eps * out["gain"], eps, np.full(starts.size, nd))
+
+
+def envelope_correlation_time(t, envelope):
+    """Lag at which the autocorrelation of the detrended envelope falls to 1/e.
+
+    Parameters
+    ----------
+    t : array_like, s
+        Uniform sample times.
+    envelope : array_like, [u]
+        Envelope; NaN samples are set to the trend (zero after detrending).
+
+    Returns
+    -------
+    float, s
+        Correlation time, linearly interpolated between lags; NaN if the
+        autocorrelation never falls to 1/e within half the record.
+    """
+    t = np.asarray(t, float)
+    e = np.asarray(envelope, float)
+    if t.shape != e.shape or t.size < 4:
+        raise ValueError("t and envelope must be 1-D of one shape with at least 4 samples")
+    ok = np.isfinite(e)
+    if ok.sum() < 4:
+        return float("nan")
+    p = np.polyfit(t[ok], e[ok], 1)
+    d = np.where(ok, e - np.polyval(p, t), 0.0)
+    n = d.size
+    spec = np.fft.rfft(d, 2 * n)
+    acf = np.fft.irfft(np.abs(spec) ** 2)[:n]
+    if acf[0] <= 0:
+        return float("nan")
+    acf = acf / acf[0]
+    dt = float(np.median(np.diff(t)))
+    below = np.flatnonzero(acf[: n // 2] < np.exp(-1))
+    if below.size == 0:
+        return float("nan")
+    k = int(below[0])
+    a0, a1 = acf[k - 1], acf[k]
+    frac = (a0 - np.exp(-1)) / (a0 - a1)
+    return float((k - 1 + frac) * dt)
