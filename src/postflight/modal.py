@@ -983,3 +983,55 @@ class _quiet_nan:
 
     def __exit__(self, *exc):
         return self._w.__exit__(*exc)
+
+
+def identify_modes(level1_path, mission_path, output_path, *, config=None, **options):
+    """Stage ``identify_modes``: sliding-window identification of modes 1-3 per plane.
+
+    Reads the ``acc`` group of the level-1 file (``acc_pitch``, ``acc_yaw`` on
+    ``(time, station)``, m/s2), takes the FEM frequencies and shapes at the
+    accelerometer stations from the mission model, runs :func:`identify_sliding` for
+    each plane and writes ``modes.nc`` (dims ``plane``, ``window``, ``mode``,
+    ``station``, ``method``) through :func:`postflight.provenance.write_dataset`.
+
+    Parameters
+    ----------
+    level1_path, mission_path, output_path : path-like
+        Level-1 NetCDF, mission YAML, output NetCDF.
+    config : dict, optional
+        Configuration recorded in the provenance hash.
+    **options
+        :class:`IdentifyOptions` fields.
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+    """
+    from .errors import Level1Error
+    from .mission import load_mission
+    from .provenance import write_dataset
+
+    mission = load_mission(mission_path)
+    try:
+        acc = xr.open_dataset(level1_path, group="acc")
+    except OSError as e:
+        raise Level1Error(f"{level1_path}: cannot open group 'acc' ({e})") from e
+    with acc:
+        planes = []
+        for plane in ("pitch", "yaw"):
+            key = f"acc_{plane}"
+            if key not in acc:
+                raise Level1Error(f"{level1_path}: group 'acc' has no variable {key!r} (docs/conventions.md)")
+            da = acc[key].transpose("time", "station")
+            t = da["time"].values.astype(float)
+            x = da["station"].values.astype(float)
+            fs = 1.0 / float(np.median(np.diff(t)))
+            ds = identify_sliding(t, da.values, fs, fem_frequency=mission.modal_frequency,
+                                  fem_shape=lambda tc, x=x: mission.mode_shape(tc, x), stations=x, **options)
+            planes.append(ds.expand_dims(plane=[plane]))
+    out = xr.concat(planes, dim="plane")
+    out["plane"].attrs.update(units="1", long_name="control plane")
+    return write_dataset(out, output_path, title="In-flight modal identification",
+                         source="postflight.modal.identify_modes", config=config,
+                         inputs=[level1_path, mission_path])

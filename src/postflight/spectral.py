@@ -594,3 +594,68 @@ def envelope_correlation_time(t, envelope):
     a0, a1 = acf[k - 1], acf[k]
     frac = (a0 - np.exp(-1)) / (a0 - a1)
     return float((k - 1 + frac) * dt)
+
+
+def analyse_spectra(level1_path, output_path, *, f_center=4.0, bandwidth=1.0, config=None,
+                    inputs_extra=()):
+    """Stage ``analyse_spectra`` (first part): spectra and tracked band envelopes.
+
+    For each of the ``gnc`` and ``lins`` groups of the level-1 file, writes the
+    Welch PSD of every variable (group ``psd_<group>``, dims ``frequency``) and the
+    tracked band-pass envelope of the pitch and yaw rates around ``f_center``
+    (group ``band_<group>``, on the group's time). Values keep the level-1 units
+    (degree/s etc.); PSDs are in ``units^2/Hz``.
+
+    Parameters
+    ----------
+    level1_path, output_path : path-like
+        Level-1 NetCDF and the output ``spectra.nc``.
+    f_center : float or callable, Hz
+        Band centre, constant or ``f(t)`` (e.g. the identified first mode).
+    bandwidth : float, Hz
+        Band width of the envelopes.
+    config : dict, optional
+        Recorded in the provenance hash.
+    inputs_extra : sequence of path-like
+        Further inputs to hash (e.g. ``modes.nc``).
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    from .errors import Level1Error
+    from .provenance import write_dataset
+
+    rates = {"gnc": ("rate_pitch_est", "rate_yaw_est"), "lins": ("rate_pitch", "rate_yaw")}
+    first = True
+    out = Path(output_path)
+    for group, rate_names in rates.items():
+        try:
+            g = xr.open_dataset(level1_path, group=group)
+        except OSError as e:
+            raise Level1Error(f"{level1_path}: cannot open group {group!r} ({e})") from e
+        with g:
+            t = g["time"].values.astype(float)
+            fs = 1.0 / float(np.median(np.diff(t)))
+            psd = xr.Dataset()
+            for name, var in g.data_vars.items():
+                if var.dims != ("time",) or not np.issubdtype(var.dtype, np.floating):
+                    continue
+                f, p = welch_psd(var.values, fs)
+                u = var.attrs.get("units", "1")
+                psd[name] = (("frequency",), p, {"units": f"({u})2 Hz-1", "long_name": f"PSD of {name}"})
+            psd = psd.assign_coords(frequency=("frequency", f, {"units": "Hz"}))
+            band = xr.Dataset(coords={"time": ("time", t, {"units": "s"})})
+            for name in rate_names:
+                if name not in g:
+                    raise Level1Error(f"{level1_path}: group {group!r} has no variable {name!r}")
+                b, e = tracked_bandpass_envelope(t, g[name].values.astype(float), fs, f_center, bandwidth)
+                u = g[name].attrs.get("units", "1")
+                band[f"{name}_band"] = (("time",), b, {"units": u, "long_name": f"{name} band-passed"})
+                band[f"{name}_envelope"] = (("time",), e, {"units": u, "long_name": f"{name} band envelope"})
+            for grp, ds in ((f"psd_{group}", psd), (f"band_{group}", band)):
+                write_dataset(ds, out, title="Spectra and band-pass views", source="postflight.spectral",
+                              config=config, inputs=[level1_path, *inputs_extra], group=grp,
+                              mode="w" if first else "a")
+                first = False
+    return out
