@@ -44,17 +44,17 @@ sensors:
   lins_station: {value: 12.8, unit: m, source: "public: LINS on interstage 1/2 for VV01 (paper, section 2.1); station assumed"}
   accelerometer_stations: {value: [3.0, 7.5, 12.8, 17.5, 22.0, 26.0], unit: m, source: "assumption: structural accelerometers along the body"}
   ins_rate: {value: 200.0, unit: Hz, source: "assumption: INS attitude output rate"}
-  antialias_cutoff: {value: 8.0, unit: Hz, source: "assumption: 2nd-order anti-aliasing filter before the 25 Hz sampling"}
-  rate_estimator_cutoff: {value: 1.7, unit: Hz, source: "assumption: first-order low-pass on the quaternion difference; attenuates 4 Hz by about 2.3 (paper: factor > 2)"}
-  attitude_noise: {value: 0.002, unit: degree, source: "assumption: INS attitude noise (1 sigma)"}
-  attitude_quantum: {value: 1.0e-4, unit: degree, source: "assumption: INS attitude resolution"}
+  antialias_cutoff: {value: 12.0, unit: Hz, source: "assumption: 2nd-order Butterworth anti-aliasing filter before the 25 Hz sampling (low lag at the phase-stabilised first mode)"}
+  rate_estimator_cutoff: {value: 2.3, unit: Hz, source: "assumption: first-order low-pass on the quaternion difference; with the 25 Hz difference and the anti-aliasing filter it attenuates 4 Hz by about 2.4 (paper: factor > 2)"}
+  attitude_noise: {value: 0.0002, unit: degree, source: "assumption: INS attitude noise (1 sigma) at 25 Hz, navigation-grade INS"}
+  attitude_quantum: {value: 2.0e-5, unit: degree, source: "assumption: INS attitude resolution"}
   lins_rate_noise: {value: 0.004, unit: degree/s, source: "assumption: LINS rate noise (1 sigma) at 3.9 kHz"}
   lins_sample_rate: {value: 3900.0, unit: Hz, source: "public: LINS at 3.9 kHz (paper, section 2.1)"}
   accelerometer_noise: {value: 0.01, unit: m/s2, source: "assumption: accelerometer noise (1 sigma)"}
   accelerometer_sample_rate: {value: 650.0, unit: Hz, source: "assumption: structural accelerometer channel rate"}
 
 actuator:
-  natural_frequency: {value: 10.0, unit: Hz, source: "assumption: EMA closed-loop bandwidth"}
+  natural_frequency: {value: 12.0, unit: Hz, source: "assumption: EMA closed-loop bandwidth"}
   damping: {value: 0.7, unit: "1", source: "assumption: EMA closed-loop damping"}
   max_deflection: {value: 6.5, unit: degree, source: "public: P80 nozzle deflection about 6.5 deg"}
   max_rate: {value: 20.0, unit: degree/s, source: "assumption: EMA rate limit"}
@@ -64,20 +64,20 @@ control:
   sample_rate: {value: 25.0, unit: Hz, source: "public: GNC at 25 Hz (paper, section 2.1)"}
   computation_delay: {value: 1, unit: sample, source: "public: one computation period (paper architecture; issue 3)"}
   avionics_delay: {value: 0.005, unit: s, source: "assumption: avionics chain pure delay (bus, EMA electronics)"}
-  rigid_frequency: {value: 0.30, unit: Hz, source: "public: rigid closed-loop frequency 0.2-0.5 Hz (paper 3.2); design target"}
-  rigid_damping: {value: 0.55, unit: "1", source: "assumption: design target of the PD loop"}
+  rigid_frequency: {value: 0.25, unit: Hz, source: "public: rigid closed-loop frequency 0.2-0.5 Hz (paper 3.2); design target"}
+  rigid_damping: {value: 0.65, unit: "1", source: "assumption: design target of the PD loop (ideal, before sampling and filter lags)"}
   drift_gain: {value: 0.1, unit: "1", source: "assumption: drift-velocity PI gain relative to the attitude loop"}
   schedule_velocities: {value: [0.0, 150.0, 300.0, 450.0, 600.0, 800.0, 1100.0, 1500.0, 1900.0], unit: m/s, source: "assumption: gain-scheduling breakpoints"}
-  bending_filter: {value: [], unit: "1", source: "derived: designed by postflight.control.design_controller, see docs"}
+  bending_filter: {value: [20.0, 0.7, 0.45, 4.0, 0.06, 0.45], unit: "1", source: "derived: [f_lowpass Hz, zeta_lowpass, lead zero and pole / f1, notch zeta_num, zeta_den] scheduled on the FEM f1(t); chosen by frequency-domain design search (docs/control.md) for +1.5..2.2 % loop damping and margins"}
 
 wind:
   meso_band: {value: [50.0, 2000.0], unit: m, source: "public: meso-scale wavelengths 50-2000 m (paper 5.2)"}
-  meso_slope: {value: -3.0, unit: "1", source: "public: power-law slope -3 in vertical wavenumber (paper 5.2)"}
+  meso_slope: {value: -2.6, unit: "1", source: "public: -3 in the paper (5.2); 1-s radiosondes give -2.6 to -3.4 (issue 2). Assumption: the shallow edge of that range, which carries more energy at the 75-300 m wavelengths that map to 4 Hz"}
   meso_rms: {value: 1.3, unit: m/s, source: "public: 1.1-1.6 m/s band RMS per component on 1-s radiosondes (issue 2)"}
   turbulence_rms: {value: 0.0, unit: m/s, source: "assumption: turbulence (< 50 m, slope -5/3) off; it acts above the first mode"}
 
 structural_excitation:
-  force_psd: {value: 20000.0, unit: N2/Hz, source: "assumption: broadband generalised force on each mode (buffet, combustion roughness) so that modes are identifiable"}
+  force_psd: {value: 1000.0, unit: N2/Hz, source: "assumption: broadband generalised force on each mode (buffet, combustion roughness) so that modes are identifiable"}
 
 scatter:   # foreseen scatter (bounds of a uniform draw, relative unless unit says otherwise)
   thrust: {value: 0.02, unit: "1", source: "assumption: P80 thrust dispersion"}

@@ -18,6 +18,7 @@ _COMMAND_MODULES = [
     "telemetry",
     "trajectory", "wind",
     "archive", "campaign",
+    "synth",
 ]
 
 

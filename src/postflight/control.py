@@ -1,0 +1,325 @@
+"""The digital TVC controller: PD on attitude + PI on drift, velocity-scheduled gains, bending filter.
+
+The controller runs at 25 Hz: sample (after the anti-aliasing filter), compute, output after
+one computation period, zero-order hold.  The on-board rate is a filtered difference of the
+INS attitude (see :mod:`postflight.sensors`).  The first bending mode is phase-stabilised by
+the shaping filter on the attitude channel; the upper modes (which alias about 12.5 Hz) are
+gain-stabilised by the low-pass parts of the chain.
+
+Linear frozen-time models for design and stability analysis are built with python-control.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+import scipy.signal as sig
+
+from .dynamics import COEFS, INDEX
+
+__all__ = [
+    "BendingFilter",
+    "Controller",
+    "design_gains",
+    "plant_ss",
+    "controller_tf",
+    "open_loop",
+    "closed_loop_modes",
+    "DEFAULT_FILTER",
+    "build_controller",
+]
+
+
+@dataclass(frozen=True)
+class BendingFilter:
+    """Shaping filter on the attitude channel: notch x lead x 2nd-order low-pass (order 5).
+
+    The first bending mode is phase-stabilised: a wide, shallow notch centred on the
+    *pre-flight* FEM first-mode frequency f1(t) sets the modal loop gain (its phase, opposite
+    on either side of f1, keeps the modal loop on the damping side over the foreseen frequency
+    scatter) and a lead section (s/wz + 1)/(s/wp + 1) sets the modal loop phase.  The
+    corners follow f1(t) (the controller knows nothing else).  The low-pass gain-stabilises
+    the upper modes.
+
+    Parameters
+    ----------
+    f_lowpass : float, Hz
+        Low-pass natural frequency.
+    zeta_lowpass : float, 1
+        Low-pass damping ratio.
+    zero_ratio, pole_ratio : float, 1
+        Lead corners relative to f1.
+    notch_zeta_num, notch_zeta_den : float, 1
+        Notch (s^2 + 2 zn w1 s + w1^2)/(s^2 + 2 zd w1 s + w1^2); depth zn/zd at f1.
+    """
+
+    f_lowpass: float = 20.0
+    zeta_lowpass: float = 0.7
+    zero_ratio: float = 0.5
+    pole_ratio: float = 4.0
+    notch_zeta_num: float = 0.1
+    notch_zeta_den: float = 0.5
+
+    ORDER = 5
+
+    def continuous(self, f1: float) -> ct.TransferFunction:
+        """Continuous prototype H(s) at FEM first-mode frequency ``f1`` (Hz)."""
+        wl = 2 * np.pi * self.f_lowpass
+        w1 = 2 * np.pi * f1
+        wz, wp = self.zero_ratio * w1, self.pole_ratio * w1
+        lp = ct.tf([wl**2], [1, 2 * self.zeta_lowpass * wl, wl**2])
+        ll = ct.tf([1 / wz, 1], [1 / wp, 1])
+        notch = ct.tf([1, 2 * self.notch_zeta_num * w1, w1**2], [1, 2 * self.notch_zeta_den * w1, w1**2])
+        return lp * ll * notch
+
+    def discrete(self, f1: float, dt: float):
+        """Discrete (b, a), bilinear transform, normalised so a[0] = 1 (order 5)."""
+        h = self.continuous(f1)
+        b, a = sig.bilinear(h.num[0][0], h.den[0][0], fs=1.0 / dt)
+        b = np.concatenate([np.zeros(self.ORDER + 1 - len(b)), b])
+        return b / a[0], a / a[0]
+
+
+DEFAULT_FILTER = BendingFilter()
+
+
+@dataclass
+class Controller:
+    """Parameters of the digital TVC law (one instance serves both planes).
+
+    Parameters
+    ----------
+    dt : float, s
+        Sample period (0.04 s at 25 Hz).
+    schedule_v : array, m/s
+        Velocity breakpoints of the gain schedule.
+    kp, kd : arrays, rad/rad and s
+        Attitude and rate gains at the breakpoints.
+    kz, ki : arrays, rad s/m and rad/m
+        Drift-velocity proportional and integral gains.
+    bending : BendingFilter
+        Shaping filter.
+    rate_cutoff : float, Hz
+        On-board rate estimator low-pass cut-off.
+    aa_cutoff : float, Hz
+        Anti-aliasing filter cut-off (2nd-order Butterworth).
+    avionics_delay : float, s
+        Pure delay of the avionics chain between command and actuator.
+    """
+
+    dt: float
+    schedule_v: np.ndarray
+    kp: np.ndarray
+    kd: np.ndarray
+    kz: np.ndarray
+    ki: np.ndarray
+    bending: BendingFilter = field(default_factory=BendingFilter)
+    rate_cutoff: float = 2.0
+    aa_cutoff: float = 8.0
+    avionics_delay: float = 0.005
+
+    def gains(self, velocity):
+        """Scheduled gains ``(Kp, Kd, Kz, Ki)`` at ``velocity`` (m/s)."""
+        v = np.asarray(velocity, float)
+        f = lambda y: np.interp(v, self.schedule_v, y)  # noqa: E731
+        return f(self.kp), f(self.kd), f(self.kz), f(self.ki)
+
+    @property
+    def estimator_pole(self) -> float:
+        """Pole a of the discrete rate estimator w_k = a w_{k-1} + (1-a)(y_k - y_{k-1})/dt."""
+        return float(np.exp(-2 * np.pi * self.rate_cutoff * self.dt))
+
+    def filter_coefficients(self, f1):
+        """Discrete bending-filter (b, a) at FEM first-mode frequency ``f1`` (Hz)."""
+        return self.bending.discrete(float(f1), self.dt)
+
+
+def design_gains(row, *, f_rigid, zeta_rigid, drift_ratio):
+    """PD + PI gains placing the rigid loop at ``f_rigid`` (Hz) with damping ``zeta_rigid``.
+
+    From theta'' = mu_a theta - mu_c beta with beta = Kp theta + Kd theta':
+    Kp = (w^2 + mu_a) / mu_c, Kd = 2 zeta w / mu_c.  The drift loop gains are a fraction
+    ``drift_ratio`` of the attitude loop, converted by the velocity (Kz = ratio Kp / V).
+    """
+    w = 2 * np.pi * f_rigid
+    mu_a = row[INDEX["mu_alpha"]]
+    mu_c = row[INDEX["mu_c"]]
+    V = row[INDEX["V"]]
+    mu_c = max(mu_c, 0.05)  # after burnout the schedule holds its last meaningful gains
+    kp = (w**2 + max(mu_a, 0.0)) / mu_c
+    kd = 2 * zeta_rigid * w / mu_c
+    kz = drift_ratio * kp / max(V, 50.0) * 0.3
+    ki = kz * 0.05
+    return kp, kd, kz, ki
+
+
+def _delay_ss(tau: float, order: int = 3):
+    if tau <= 0:
+        return ct.ss([], [], [], [[1.0]])
+    num, den = ct.pade(tau, order)
+    return ct.ss(ct.tf(num, den))
+
+
+def plant_ss(row, *, actuator_wn, actuator_zeta, aa_cutoff, delay=0.0, n_modes=3, ins_slope=None):
+    """Continuous frozen plant: input actuator command (rad), outputs [AA-filtered INS attitude (rad), drift velocity (m/s)].
+
+    Parameters
+    ----------
+    row : array
+        One row of :func:`postflight.dynamics.coefficient_table`.
+    actuator_wn : float, rad/s
+    actuator_zeta : float, 1
+    aa_cutoff : float, Hz
+    delay : float, s
+        Pure delay on the actuator command (Pade, order 3).
+    """
+    c = lambda n: row[INDEX[n]]  # noqa: E731
+    V = c("V")
+    nm = n_modes
+    n = 3 + 2 * nm + 2 + 2
+    A = np.zeros((n, n))
+    B = np.zeros((n, 1))
+    # states: theta, thetadot, zdot, (q, qdot)*nm, xm, xmdot, aa, aadot
+    ith, ithd, izd = 0, 1, 2
+    iq = [3 + 2 * k for k in range(nm)]
+    ixm = 3 + 2 * nm
+    iaa = ixm + 2
+    # alpha = theta - zdot/V
+    A[ith, ithd] = 1.0
+    A[ithd, ith] = c("mu_alpha")
+    A[ithd, izd] = -c("mu_alpha") / V
+    A[ithd, ixm] = -c("mu_c")
+    A[izd, ith] = c("TmD_over_m") + c("Na_over_m")
+    A[izd, izd] = -c("Na_over_m") / V
+    A[izd, ixm] = c("T_over_m")
+    for k in range(nm):
+        w, z = c(f"w{k + 1}"), c(f"zeta{k + 1}")
+        A[iq[k], iq[k] + 1] = 1.0
+        A[iq[k] + 1, iq[k]] = -(w**2)
+        A[iq[k] + 1, iq[k] + 1] = -2 * z * w
+        A[iq[k] + 1, ixm] = c(f"tvc_gf{k + 1}")
+        A[iq[k] + 1, ith] = c(f"aero_gf{k + 1}")
+        A[iq[k] + 1, izd] = -c(f"aero_gf{k + 1}") / V
+    wa = actuator_wn
+    A[ixm, ixm + 1] = 1.0
+    A[ixm + 1, ixm] = -(wa**2)
+    A[ixm + 1, ixm + 1] = -2 * actuator_zeta * wa
+    B[ixm + 1, 0] = wa**2
+    # INS attitude = theta + sum slope_k q_k -> AA filter (Butterworth, 2nd order)
+    wf = 2 * np.pi * aa_cutoff
+    A[iaa, iaa + 1] = 1.0
+    A[iaa + 1, iaa] = -(wf**2)
+    A[iaa + 1, iaa + 1] = -np.sqrt(2) * wf
+    A[iaa + 1, ith] += wf**2
+    for k in range(nm):
+        s = c(f"slope_ins{k + 1}") if ins_slope is None else ins_slope[k]
+        A[iaa + 1, iq[k]] += wf**2 * s
+    C = np.zeros((2, n))
+    C[0, iaa] = 1.0
+    C[1, izd] = 1.0
+    P = ct.ss(A, B, C, np.zeros((2, 1)))
+    if delay > 0:
+        P = P * _delay_ss(delay)
+    return P
+
+
+def controller_tf(ctrl: Controller, row, extra_samples: int = 0):
+    """Discrete controller C(z): inputs [attitude (rad), drift velocity (m/s)], output command (rad).
+
+    Includes the rate estimator, the bending filter, the drift PI and one computation delay
+    (plus ``extra_samples`` whole-sample delays).
+    """
+    dt = ctrl.dt
+    kp, kd, kz, ki = row[INDEX["Kp"]], row[INDEX["Kd"]], row[INDEX["Kz"]], row[INDEX["Ki"]]
+    a = ctrl.estimator_pole
+    z = ct.tf([1, 0], [1], dt)
+    est = (1 - a) / dt * (1 - z**-1) / (1 - a * z**-1)
+    n = BendingFilter.ORDER
+    b = row[INDEX["fb0"]:INDEX["fb0"] + n + 1]
+    af = np.concatenate([[1.0], row[INDEX["fa1"]:INDEX["fa1"] + n]])
+    hf = ct.tf(b, af, dt)
+    att = hf * (kp + kd * est)
+    drift = kz + ki * dt * z**-1 / (1 - z**-1)
+    delay = z ** -(1 + extra_samples)
+    att = ct.ss(ct.minreal(att * delay, verbose=False))
+    drift = ct.ss(ct.minreal(drift * delay, verbose=False))
+    # two-input, one-output state space without slycot: block-diagonal states, summed outputs
+    A = _blkdiag(att.A, drift.A)
+    B = _blkdiag(att.B, drift.B)
+    C = np.hstack([att.C, drift.C])
+    D = np.hstack([att.D, drift.D])
+    return ct.ss(A, B, C, D, dt)
+
+
+def _blkdiag(a, b):
+    out = np.zeros((a.shape[0] + b.shape[0], a.shape[1] + b.shape[1]))
+    out[: a.shape[0], : a.shape[1]] = a
+    out[a.shape[0]:, a.shape[1]:] = b
+    return out
+
+
+def open_loop(ctrl: Controller, row, *, actuator_wn, actuator_zeta, extra_delay=0.0, ins_slope=None):
+    """Discrete loop transfer L(z), broken at the actuator input, for negative-feedback margins.
+
+    The continuous plant (actuator, rigid body, modes, INS, AA filter and the fractional
+    part of the pure delay, Pade) is discretised with a zero-order hold at the controller
+    rate; whole samples of delay are exact z^-1 factors.
+    """
+    tau = ctrl.avionics_delay + extra_delay
+    n_whole = int(np.floor(tau / ctrl.dt + 1e-9))
+    frac = tau - n_whole * ctrl.dt
+    P = plant_ss(row, actuator_wn=actuator_wn, actuator_zeta=actuator_zeta,
+                 aa_cutoff=ctrl.aa_cutoff, delay=frac, ins_slope=ins_slope)
+    Pd = ct.c2d(P, ctrl.dt, method="zoh")
+    C = controller_tf(ctrl, row, extra_samples=n_whole)
+    # u_out = C P u_in; closing u_in = u_out is positive feedback of CP = negative feedback of -CP
+    L = -ct.series(Pd, C)
+    return L, Pd, C
+
+
+def closed_loop_modes(L):
+    """Closed-loop poles of 1/(1+L) as continuous-equivalent frequency (Hz) and damping (1)."""
+    cl = ct.feedback(L, 1, sign=-1)
+    zp = np.asarray(cl.poles())
+    s = np.log(zp.astype(complex)) / L.dt
+    s = s[np.imag(s) > 1e-6]
+    wn = np.abs(s)
+    return wn / (2 * np.pi), -np.real(s) / wn, s
+
+
+def build_controller(mission, trajectory, *, bending: BendingFilter | None = None) -> Controller:
+    """The flight software's TVC law for ``mission``, scheduled along the pre-flight ``trajectory``.
+
+    Gains follow :func:`design_gains` at each velocity breakpoint of
+    ``control.schedule_velocities`` (frozen coefficients at the time the pre-flight trajectory
+    passes that velocity); the bending filter is ``control.bending_filter`` =
+    [f_lowpass Hz, zeta_lowpass, zero_ratio, pole_ratio, notch_zeta_num, notch_zeta_den]
+    (see :class:`BendingFilter`).
+    """
+    from .dynamics import coefficient_table
+
+    cq = lambda k: mission.q("control", k)  # noqa: E731
+    dt = 1.0 / cq("sample_rate")
+    vs = np.atleast_1d(cq("schedule_velocities")).astype(float)
+    tt, vv = trajectory.time.values, trajectory.velocity.values
+    imax = int(np.argmax(vv))
+    tv = np.interp(vs, vv[: imax + 1], tt[: imax + 1])
+    rows = coefficient_table(mission, trajectory, tv, None)
+    g = np.array([design_gains(r, f_rigid=cq("rigid_frequency"), zeta_rigid=cq("rigid_damping"),
+                               drift_ratio=cq("drift_gain")) for r in rows])
+    if bending is None:
+        bf = np.atleast_1d(mission.spec["control"]["bending_filter"]["value"]).astype(float)
+        if bf.size != 6:
+            from .errors import MissionError
+
+            raise MissionError(f"{mission.path}: key control.bending_filter: expected [f_lowpass, zeta_lowpass, "
+                               f"zero_ratio, pole_ratio, notch_zeta_num, notch_zeta_den], got {bf.tolist()}")
+        bending = BendingFilter(*bf)
+    return Controller(
+        dt=dt, schedule_v=vs, kp=g[:, 0], kd=g[:, 1], kz=g[:, 2], ki=g[:, 3], bending=bending,
+        rate_cutoff=mission.spec["sensors"]["rate_estimator_cutoff"]["value"],
+        aa_cutoff=mission.spec["sensors"]["antialias_cutoff"]["value"],
+        avionics_delay=cq("avionics_delay"),
+    )

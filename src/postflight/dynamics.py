@@ -1,0 +1,181 @@
+"""Frozen-time coefficients of the pitch/yaw rigid + flexible launcher model along the trajectory.
+
+Model per plane (SISO, pitch and yaw identical but for the wind), perturbations about the
+reference trajectory; z is the lateral drift normal to the velocity, theta the attitude:
+
+    alpha      = theta - zdot / V + W / V
+    I thetaddot = N_alpha (xcp - xcg) alpha - T (xcg - xg) beta
+    m zddot     = (T - D) theta + N_alpha alpha + T beta
+    qddot_k + 2 zeta_k w_k qdot_k + w_k^2 q_k =
+                  T Phi_k(xg) beta + pdyn Sref CNaPhi_k alpha + Phi_k(x_f) F(t)
+
+with N_alpha = pdyn Sref CNa, CNaPhi_k = int Phi_k(x) dCNa/dx dx (the aero-elastic integral of
+the paper, eq. 3) and F a broadband random lateral force at the fairing shoulder x_f.  Modes
+have unit generalised mass.  The aero-elastic term uses the rigid angle of attack, wind
+included: the wind part is the paper's eq. (2) forcing; the elastic-slope contribution to the
+local incidence (aero-elastic damping) is neglected, which is conservative for the amplitude.
+Wind is taken constant over the body: valid for wavelengths above ~50 m (the meso band);
+shorter turbulence acts above the first mode and is off by default.
+
+INS and LINS see theta + sum_k Phi'_k(x) q_k; accelerometers see
+zddot + (x - xcg) thetaddot + sum_k Phi_k(x) qddot_k.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["COEFS", "Modifiers", "coefficient_table", "FORCE_STATION"]
+
+FORCE_STATION = 25.6  # m, fairing shoulder: where buffet-like broadband excitation is applied
+
+# Column layout of the coefficient table (per time row).
+_BASE = ["V", "mu_alpha", "mu_c", "Na_over_m", "TmD_over_m", "T_over_m", "xcg"]
+_PER_MODE = ["w", "zeta", "tvc_gf", "aero_gf", "slope_ins", "slope_lins", "phi_force"]
+COEFS: list[str] = list(_BASE)
+for _k in range(3):
+    COEFS += [f"{n}{_k + 1}" for n in _PER_MODE]
+NACC_MAX = 8
+for _s in range(NACC_MAX):
+    COEFS += [f"acc_lever{_s}"] + [f"acc_phi{_s}_{_k + 1}" for _k in range(3)]
+FILTER_ORDER = 5
+COEFS += [f"fb{i}" for i in range(FILTER_ORDER + 1)] + [f"fa{i}" for i in range(1, FILTER_ORDER + 1)]
+COEFS += ["Kp", "Kd", "Kz", "Ki"]
+INDEX = {n: i for i, n in enumerate(COEFS)}
+
+
+@dataclass(frozen=True)
+class Modifiers:
+    """Deviations of one simulated case from the pre-flight model (all default to none).
+
+    Parameters
+    ----------
+    thrust : float, 1
+        Thrust multiplier.
+    mass : float, 1
+        Mass and inertia multiplier.
+    cna : float, 1
+        Normal-force-slope multiplier (also scales CNaPhi).
+    xcp_shift : float, m
+        Centre-of-pressure shift.
+    freq : tuple of 3 float, 1
+        Modal frequency multipliers for modes 1-3.
+    zeta : tuple of 3 float or None, 1
+        Structural damping ratios replacing the FEM values (None keeps them).
+    slope_ins : tuple of 3 float, 1
+        Multipliers of the modal slope at the INS.
+    shape : tuple of 3 float, 1
+        Multipliers of the whole mode shape (all stations) - FEM shape uncertainty.
+    """
+
+    thrust: float = 1.0
+    mass: float = 1.0
+    cna: float = 1.0
+    xcp_shift: float = 0.0
+    freq: tuple = (1.0, 1.0, 1.0)
+    zeta: tuple | None = None
+    slope_ins: tuple = (1.0, 1.0, 1.0)
+    shape: tuple = (1.0, 1.0, 1.0)
+
+
+def coefficient_table(mission, traj, times, controller, modifiers: Modifiers = Modifiers()):
+    """Frozen coefficients of the model at ``times`` (s).
+
+    Parameters
+    ----------
+    mission : postflight.mission.Mission
+        Pre-flight model.
+    traj : xarray.Dataset
+        Trajectory (velocity m/s, mach, dynamic_pressure Pa, pressure Pa, mass kg) on ``time`` s.
+    times : array, s
+        Rows of the table.
+    controller : postflight.control.Controller or None
+        Gain schedule ``controller.gains(V)`` and bending filter scheduled on the pre-flight
+        FEM first-mode frequency; None leaves gains and filter at zero (open loop).
+    modifiers : Modifiers
+        Case deviations.
+
+    Returns
+    -------
+    ndarray, shape (len(times), len(COEFS))
+    """
+    times = np.asarray(times, float)
+    tt = traj.time.values
+    V = np.maximum(np.interp(times, tt, traj.velocity.values), 1.0)
+    mach = np.interp(times, tt, traj.mach.values)
+    qbar = np.interp(times, tt, traj.dynamic_pressure.values)
+    pamb = np.interp(times, tt, traj.pressure.values)
+    mod = modifiers
+    T = mission.thrust(times, pamb) * mod.thrust
+    m = mission.mass(times) * mod.mass
+    inertia = mission.inertia(times) * mod.mass
+    xcg = mission.xcg(times)
+    xg = mission.gimbal_station
+    sref = mission.sref
+    cna = mission.cna(mach) * mod.cna
+    xcp = mission.xcp(mach) + mod.xcp_shift
+    drag = qbar * sref * mission.ca(mach)
+    Na = qbar * sref * cna
+    out = np.zeros((len(times), len(COEFS)))
+    c = lambda name: INDEX[name]  # noqa: E731
+    out[:, c("V")] = V
+    out[:, c("mu_alpha")] = Na * (xcp - xcg) / inertia
+    out[:, c("mu_c")] = T * (xcg - xg) / inertia
+    out[:, c("Na_over_m")] = Na / m
+    out[:, c("TmD_over_m")] = (T - drag) / m
+    out[:, c("T_over_m")] = T / m
+    out[:, c("xcg")] = xcg
+    freq = mission.modal_frequency(times) * np.asarray(mod.freq)[None, :]
+    zeta = mission.modal_damping() if mod.zeta is None else np.asarray(mod.zeta, float)
+    st = mission.stations
+    acc = st["acc"]
+    if len(acc) > NACC_MAX:
+        raise ValueError(f"at most {NACC_MAX} accelerometer stations are supported, got {len(acc)}")
+    # geometry of the modes, evaluated on a coarse time grid then interpolated (they vary slowly)
+    fem_t = mission.fem.time.values
+    xs = np.concatenate([[xg, st["ins"], st["lins"], FORCE_STATION], acc])
+    phi_t = np.stack([mission.mode_shape(tk, xs) for tk in fem_t])  # (nt, nx, 3)
+    slope_t = np.stack([mission.mode_slope(tk, xs) for tk in fem_t])
+    shape_mult = np.asarray(mod.shape)
+    # the aero-elastic integral depends on Mach and time: evaluate row by row on a coarse grid
+    coarse = np.unique(np.concatenate([np.arange(times[0], times[-1] + 1.0, 1.0), [times[-1]]]))
+    mach_c = np.interp(coarse, tt, traj.mach.values)
+    cnaphi_c = np.stack([mission.cna_phi(tk, mk) for tk, mk in zip(coarse, mach_c)])
+    for k in range(3):
+        def at(arr, j):
+            return np.interp(times, fem_t, arr[:, j, k]) * shape_mult[k]
+        out[:, c(f"w{k + 1}")] = 2 * np.pi * freq[:, k]
+        out[:, c(f"zeta{k + 1}")] = zeta[k]
+        out[:, c(f"tvc_gf{k + 1}")] = T * at(phi_t, 0)
+        cnaphi = np.interp(times, coarse, cnaphi_c[:, k]) * mod.cna * shape_mult[k]
+        out[:, c(f"aero_gf{k + 1}")] = qbar * sref * cnaphi
+        out[:, c(f"slope_ins{k + 1}")] = at(slope_t, 1) * mod.slope_ins[k]
+        out[:, c(f"slope_lins{k + 1}")] = at(slope_t, 2)
+        out[:, c(f"phi_force{k + 1}")] = at(phi_t, 3)
+        for s in range(len(acc)):
+            out[:, c(f"acc_phi{s}_{k + 1}")] = at(phi_t, 4 + s)
+    for s in range(len(acc)):
+        out[:, c(f"acc_lever{s}")] = acc[s] - xcg
+    if controller is not None:
+        kp, kd, kz, ki = controller.gains(V)
+        out[:, c("Kp")], out[:, c("Kd")], out[:, c("Kz")], out[:, c("Ki")] = kp, kd, kz, ki
+        f1_fem = mission.modal_frequency(times)[:, 0]  # the controller knows the FEM only
+        grid = np.round(f1_fem, 3)
+        cache = {}
+        for i, f1 in enumerate(grid):
+            if f1 not in cache:
+                cache[f1] = controller.filter_coefficients(f1)
+            b, a = cache[f1]
+            out[i, c("fb0"):c("fb0") + FILTER_ORDER + 1] = b
+            out[i, c("fa1"):c("fa1") + FILTER_ORDER] = a[1:]
+    return out
+
+
+def cna_phi_vs_time(mission, traj, times=None):
+    """CNaPhi_k (kg-1/2 rad-1) along the trajectory, shape (len(times), 3) - the paper's Figure 7."""
+    if times is None:
+        times = traj.time.values
+    mach = np.interp(times, traj.time.values, traj.mach.values)
+    return np.stack([mission.cna_phi(t, mk) for t, mk in zip(times, mach)])

@@ -1,0 +1,270 @@
+"""Synthetic flights: simulate the truth of a scenario and write only what a real flight gives.
+
+``postflight synth SCENARIO.yaml --out DIR [--truth TRUTH.nc]`` writes ``DIR/*.pftm``,
+``DIR/meta.yaml`` and ``DIR/sounding.<ext>`` (the sounding handed to the analysts) and,
+separately, the truth's internal signals.  Nothing in DIR reveals the scenario.
+
+The truth differs from the analysts' pre-flight model in realistic ways scaled by
+``nuisance``: thrust, mass, aerodynamics and modal data drawn inside the mission's foreseen
+scatter; the low-frequency wind differs from the sounding (taken hours apart); sensor noise
+and quantisation; a small rate of lost or corrupted frames.  Hidden effects are added on top.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import shutil
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .atmosphere import Atmosphere
+from .config import load_yaml, validate
+from .control import build_controller
+from .dynamics import Modifiers
+from .errors import ConfigError
+from .mission import load_mission
+from .simulate import Case, SimulationSetup, simulate
+from .sounding import read_sounding
+from .telemetry import default_meta, write_telemetry
+from .trajectory import compute_trajectory
+from .wind import lowfreq_perturbation, synthesize_meso, wind_along_trajectory, wind_profile
+
+__all__ = ["load_scenario", "truth_model", "synthesize", "register_cli", "EFFECTS", "wind_input"]
+
+log = logging.getLogger(__name__)
+
+EFFECTS = ("aeroelastic_wind", "delay", "modal_shape", "modal_frequency", "modal_damping", "backlash")
+# frame-fault rates at nuisance 1 (per frame): a small, realistic loss and corruption rate
+_FAULTS = {"drop": 4e-4, "bitflip": 4e-4, "truncate": 1e-4, "garbage": 1e-4, "duplicate": 1e-4, "swap": 1e-4}
+TRUTH_PLANT_RATE = 3900.0  # Hz: the LINS rate; 156 steps per 25 Hz controller period
+
+
+def _resolve(path: str, scenario_path: Path) -> Path:
+    p = Path(path)
+    if p.is_absolute() or p.exists():
+        return p.resolve()
+    q = (scenario_path.parent / p).resolve()
+    if q.exists():
+        return q
+    raise ConfigError(f"{scenario_path}: file not found: {path} (relative to the working directory or the scenario)")
+
+
+def load_scenario(path) -> dict:
+    """Read and validate a scenario file; mission and sounding paths are resolved."""
+    path = Path(path)
+    sc = validate(load_yaml(path), "scenario", path)
+    sc = dict(sc)
+    sc["mission_path"] = _resolve(sc["mission"], path)
+    sc["sounding_path"] = _resolve(sc["sounding"], path)
+    return sc
+
+
+def truth_model(mission, scenario: dict):
+    """Draw the truth's deviations and hidden effects.
+
+    Returns
+    -------
+    modifiers : Modifiers
+    extra_delay : float, s
+    backlash : float, rad
+    meso_rms : float, m/s (0 when the wind has no meso-scale component)
+    draws : dict, the values drawn (for the truth file)
+    """
+    rng = np.random.default_rng([scenario["seed"], 11])
+    nu = float(scenario["nuisance"])
+    sc = mission.spec["scatter"]
+    u = lambda key: float(rng.uniform(-1, 1) * sc[key]["value"] * nu)  # noqa: E731
+    thrust = 1 + u("thrust")
+    mass = 1 + u("mass")
+    cna = 1 + u("cna")
+    xcp = u("xcp")
+    freq = [1 + u("modal_frequency") for _ in range(3)]
+    slope = [1 + u("modal_slope") for _ in range(3)]
+    zlo, zhi = sc["modal_damping"]["value"]
+    zeta = list(mission.modal_damping())
+    z1 = zeta[0] + nu * (float(rng.uniform(zlo, zhi)) - zeta[0])
+    zeta[0] = z1
+    delay = u("delay") * 0.5 + 0.5 * sc["delay"]["value"] * nu  # within [0, bound]
+    bl = float(rng.uniform(*sc["backlash"]["value"])) * nu
+    eff = scenario.get("effects") or {}
+    meso = 0.0
+    if "aeroelastic_wind" in eff:
+        meso = float(eff["aeroelastic_wind"]["meso_rms"])
+    if "delay" in eff:
+        delay += float(eff["delay"]["extra_s"])
+    if "modal_shape" in eff:
+        slope[0] *= float(eff["modal_shape"]["ins_slope_factor"])
+    if "modal_frequency" in eff:
+        freq[0] *= float(eff["modal_frequency"]["factor"])
+    if "modal_damping" in eff:
+        zeta[0] = float(eff["modal_damping"]["zeta"])
+    if "backlash" in eff:
+        bl = float(eff["backlash"]["width_deg"])
+    mods = Modifiers(thrust=thrust, mass=mass, cna=cna, xcp_shift=xcp, freq=tuple(freq), zeta=tuple(zeta),
+                     slope_ins=tuple(slope))
+    draws = {**asdict(mods), "extra_delay_s": delay, "backlash_deg": bl, "meso_rms_m_s": meso}
+    return mods, max(delay, 0.0), np.deg2rad(bl), meso, draws
+
+
+def wind_input(mission, trajectory, sounding_ds, setup: SimulationSetup, *, meso_rms=0.0, lowfreq_rms=0.0,
+               rng=None, slope=None):
+    """Wind normal to the body, (2, n) m/s on ``setup.wind_time``, pitch then yaw.
+
+    Sounding (quasi-static) + optional low-frequency perturbation + optional meso-scale
+    component (per horizontal component, band RMS ``meso_rms``), mapped to time through the
+    trajectory altitude.
+    """
+    z = np.arange(0.0, 80000.0 + 2.5, 5.0)
+    east = np.zeros_like(z)
+    north = np.zeros_like(z)
+    if lowfreq_rms > 0:
+        de, dn = lowfreq_perturbation(z, lowfreq_rms, rng)
+        east += de
+        north += dn
+    if meso_rms > 0:
+        sl = mission.q("wind", "meso_slope") if slope is None else slope
+        band = tuple(np.atleast_1d(mission.q("wind", "meso_band")))
+        me, mn = synthesize_meso(z, meso_rms, slope=sl, band=band, rng=rng)
+        east += me
+        north += mn
+    prof = wind_profile(sounding_ds, meso=(east, north) if (meso_rms > 0 or lowfreq_rms > 0) else None, dz=5.0)
+    az = mission.q("launch", "azimuth")
+    w = wind_along_trajectory(trajectory, prof, az)
+    t = setup.wind_time
+    tt = w.time.values
+    return np.stack([np.interp(t, tt, w.wind_pitch.values), np.interp(t, tt, w.wind_yaw.values)])
+
+
+def _quaternion(pitch, yaw):
+    """Scalar-first quaternion of a yaw-pitch (3-2) rotation, roll zero."""
+    cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
+    cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
+    return np.stack([cy * cp, -sy * sp, cy * sp, sy * cp], axis=-1)
+
+
+def synthesize(scenario_path, out_dir, truth_path=None) -> dict:
+    """Simulate the scenario's truth and write the telemetry directory ``out_dir``.
+
+    Returns the telemetry writer's counts (frames, injected faults).
+    """
+    scenario_path = Path(scenario_path)
+    sc = load_scenario(scenario_path)
+    mission = load_mission(sc["mission_path"])
+    sounding = read_sounding(sc["sounding_path"])
+    mods, delay, backlash, meso, draws = truth_model(mission, sc)
+    atm = Atmosphere(mission.spec["atmosphere"]["model"], sounding)
+    pre = compute_trajectory(mission, atm)  # the flight software was designed on this
+    truth_traj = compute_trajectory(mission, atm, thrust_scale=mods.thrust)
+    ctrl = build_controller(mission, pre)
+    t_end = mission.q("trajectory", "end_time")
+    setup = SimulationSetup(mission, truth_traj, ctrl, plant_rate=TRUTH_PLANT_RATE, out_rate=TRUTH_PLANT_RATE,
+                            t_end=t_end)
+    rng = np.random.default_rng([sc["seed"], 12])
+    wind = wind_input(mission, truth_traj, sounding, setup, meso_rms=meso,
+                      lowfreq_rms=mission.q("scatter", "sounding_wind") * sc["nuisance"], rng=rng)
+    case = Case(modifiers=mods, extra_delay=delay, backlash=backlash, wind=wind, seed=int(sc["seed"]))
+    ds = simulate(setup, [case], output_noise=False).isel(case=0)
+    out = Path(out_dir)
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    meta = default_meta(mission)
+    noise = np.random.default_rng([sc["seed"], 13])
+    channels = _channels(mission, meta, ds, truth_traj, noise)
+    faults = {k: v * sc["nuisance"] for k, v in _FAULTS.items()}
+    counts = write_telemetry(out, meta, channels, files=2, faults=faults,
+                             rng=np.random.default_rng([sc["seed"], 14]))
+    shutil.copyfile(sc["sounding_path"], out / ("sounding" + sc["sounding_path"].suffix))
+    if truth_path is not None:
+        _write_truth(truth_path, ds, wind, setup, sc, draws, counts)
+    return counts
+
+
+def _channels(mission, meta, ds, traj, rng):
+    """Telemetry channels in meta field order, at each channel's own rate."""
+    deg = np.rad2deg
+    sp = meta["channels"]
+    # --- GNC, 25 Hz
+    tg = ds.time_gnc.values
+    att = ds.attitude_meas.values  # (time, plane), rad
+    gam = np.interp(tg, traj.time.values, traj.flight_path_angle.values)
+    quat = _quaternion(gam + att[:, 0], att[:, 1])
+    rate = ds.rate_est.values
+    s_att = mission.q("sensors", "attitude_noise")
+    gnc = {
+        "ins_q0": quat[:, 0], "ins_q1": quat[:, 1], "ins_q2": quat[:, 2], "ins_q3": quat[:, 3],
+        "rate_roll_est": deg(rng.standard_normal(len(tg)) * s_att * 0.5),
+        "rate_pitch_est": deg(rate[:, 0]), "rate_yaw_est": deg(rate[:, 1]),
+        "attitude_error_pitch": deg(att[:, 0]), "attitude_error_yaw": deg(att[:, 1]),
+        "tvc_pitch_cmd": deg(ds.tvc_cmd.values[:, 0]), "tvc_yaw_cmd": deg(ds.tvc_cmd.values[:, 1]),
+        "nav_velocity": np.interp(tg, traj.time.values, traj.velocity.values) + 0.05 * rng.standard_normal(len(tg)),
+        "nav_altitude": np.interp(tg, traj.time.values, traj.altitude.values) + 1.0 * rng.standard_normal(len(tg)),
+        "drift_velocity_pitch": ds.drift_velocity.values[:, 0], "drift_velocity_yaw": ds.drift_velocity.values[:, 1],
+    }
+    out = {"gnc": (float(tg[0]), np.column_stack([gnc[f["name"]] for f in sp["gnc"]["fields"]]))}
+    # --- LINS at the plant rate (3.9 kHz)
+    s_l = mission.spec["sensors"]["lins_rate_noise"]["value"]  # deg/s
+    lr = deg(ds.rate_lins.values)
+    n = lr.shape[0]
+    lins = {"rate_roll": s_l * rng.standard_normal(n), "rate_pitch": lr[:, 0] + s_l * rng.standard_normal(n),
+            "rate_yaw": lr[:, 1] + s_l * rng.standard_normal(n)}
+    out["lins"] = (float(ds.time.values[0]), np.column_stack([lins[f["name"]] for f in sp["lins"]["fields"]]))
+    # --- accelerometers, decimated from the plant rate
+    fa = sp["acc"]["sample_rate_hz"]
+    k = int(round(TRUTH_PLANT_RATE / fa))
+    acc = ds.acc.values[::k]  # (time, plane, station)
+    s_a = mission.q("sensors", "accelerometer_noise")
+    accd = {}
+    for s in range(acc.shape[2]):
+        accd[f"acc_pitch_{s + 1}"] = acc[:, 0, s] + s_a * rng.standard_normal(acc.shape[0])
+        accd[f"acc_yaw_{s + 1}"] = acc[:, 1, s] + s_a * rng.standard_normal(acc.shape[0])
+    out["acc"] = (float(ds.time.values[0]), np.column_stack([accd[f["name"]] for f in sp["acc"]["fields"]]))
+    return out
+
+
+def _write_truth(path, ds, wind, setup, sc, draws, counts):
+    from .provenance import write_dataset
+
+    dec = 39  # 3900 Hz -> 100 Hz for the truth's internal signals
+    cu = lambda u, ln: {"units": u, "long_name": ln}  # noqa: E731
+    tr = xr.Dataset(
+        {
+            "rate_ins_true": (("time", "plane"), ds.rate_ins_true.values[::dec], cu("rad s-1", "true angular rate at the INS")),
+            "rate_est": (("time_gnc", "plane"), ds.rate_est.values, cu("rad s-1", "on-board estimated rate")),
+            "modal_coordinate": (("time", "plane", "mode"), ds.modal_coordinate.values[::dec], cu("m kg1/2", "modal coordinate")),
+            "deflection": (("time", "plane"), ds.deflection.values[::dec], cu("rad", "nozzle deflection")),
+            "tvc_cmd": (("time_gnc", "plane"), ds.tvc_cmd.values, cu("rad", "commanded TVC deflection")),
+            "attitude": (("time", "plane"), ds.attitude.values[::dec], cu("rad", "rigid attitude")),
+            "wind": (("plane", "time_wind"), wind, cu("m s-1", "wind normal to the body")),
+        },
+        coords={
+            "time": ("time", ds.time.values[::dec], cu("s", "time from lift-off")),
+            "time_gnc": ("time_gnc", ds.time_gnc.values, cu("s", "time from lift-off")),
+            "time_wind": ("time_wind", setup.wind_time, cu("s", "time from lift-off")),
+            "plane": ("plane", ["pitch", "yaw"], cu("1", "plane")),
+            "mode": ("mode", [1, 2, 3], cu("1", "mode")),
+        },
+        attrs={"scenario": json.dumps({k: v for k, v in sc.items() if not k.endswith("_path")}, sort_keys=True),
+               "draws": json.dumps(draws, sort_keys=True, default=float),
+               "telemetry_counts": json.dumps(counts, sort_keys=True, default=str)},
+    )
+    write_dataset(tr, path, title="synthetic-flight truth (never read by the analysis)", source="postflight synth")
+
+
+def _cmd_synth(args) -> int:
+    counts = synthesize(args.scenario, args.out, args.truth)
+    log.info("wrote %s: %s", args.out, counts)
+    return 0
+
+
+def register_cli(subparsers) -> None:
+    """Add ``postflight synth``."""
+    p = subparsers.add_parser("synth", help="synthesise a flight's telemetry from a scenario")
+    p.add_argument("scenario", help="scenario YAML (the truth)")
+    p.add_argument("--out", required=True, help="telemetry directory to write")
+    p.add_argument("--truth", help="also write the truth's internal signals to this NetCDF file")
+    p.set_defaults(func=_cmd_synth)

@@ -1,0 +1,64 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: postflight workflow configuration
+description: Missions to build and the settings of every stage.
+type: object
+additionalProperties: false
+required: [missions, simulation, analysis, hypotheses, verdict]
+$defs:
+  hypothesis:
+    type: object
+    description: Fit settings of one hypothesis.
+    additionalProperties: false
+    required: [bounds, grid, ensemble]
+    properties:
+      bounds: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: Search bounds of the hypothesis parameter (its own unit).}
+      grid: {type: integer, minimum: 3, description: Number of parameter values simulated in the first fit pass.}
+      ensemble: {type: integer, minimum: 1, description: Stochastic realisations per parameter value.}
+properties:
+  missions:
+    type: array
+    description: Missions built by `rule all` (each a config/missions/{name}.yaml).
+    items: {type: string, pattern: "^[A-Za-z0-9_-]+$"}
+  simulation:
+    type: object
+    description: Analysis simulations.
+    additionalProperties: false
+    required: [plant_rate, out_rate, seed]
+    properties:
+      plant_rate: {type: number, description: Integration rate (Hz).}
+      out_rate: {type: number, description: Fast output rate (Hz).}
+      seed: {type: integer, description: Seed of the analysis simulations.}
+  analysis:
+    type: object
+    description: Signal-analysis settings.
+    additionalProperties: false
+    required: [band_halfwidth, rigid_band, envelope_smoothing, phases, modal_window, modal_overlap, update_modal_frequency]
+    properties:
+      band_halfwidth: {type: number, description: Half-width of the first-mode band (Hz).}
+      rigid_band: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: Rigid band (Hz).}
+      envelope_smoothing: {type: number, description: Envelope smoothing (s).}
+      phases: {type: array, items: {type: array, items: {type: number}, minItems: 2, maxItems: 2}, description: Flight phases (s).}
+      modal_window: {type: number, description: Modal identification window (s).}
+      modal_overlap: {type: number, minimum: 0, maximum: 0.95, description: Window overlap (1).}
+      update_modal_frequency: {type: boolean, description: Reconstruction uses the identified first-mode frequency.}
+  hypotheses:
+    type: object
+    description: One entry per hypothesis.
+    additionalProperties: false
+    required: [delay, modal_shape, modal_frequency, modal_damping, backlash, aeroelastic_wind]
+    properties:
+      delay: {$ref: "#/$defs/hypothesis", description: Extra loop delay (s).}
+      modal_shape: {$ref: "#/$defs/hypothesis", description: First-mode slope factor at the INS (1).}
+      modal_frequency: {$ref: "#/$defs/hypothesis", description: First-mode frequency factor (1).}
+      modal_damping: {$ref: "#/$defs/hypothesis", description: First-mode structural damping (1).}
+      backlash: {$ref: "#/$defs/hypothesis", description: Actuator backlash width (degree).}
+      aeroelastic_wind: {$ref: "#/$defs/hypothesis", description: Meso-scale band RMS (m/s).}
+  verdict:
+    type: object
+    description: Decision thresholds.
+    additionalProperties: false
+    required: [contradiction_sigma, reproduce_tolerance, explained_tolerance]
+    properties:
+      contradiction_sigma: {type: number, description: Sigma distance that makes a contradiction.}
+      reproduce_tolerance: {type: number, description: Log-amplitude tolerance for reproducing the discrepancy.}
+      explained_tolerance: {type: number, description: Log-amplitude ratio below which there is nothing to explain.}
