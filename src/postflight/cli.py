@@ -19,6 +19,7 @@ _COMMAND_MODULES = [
     "trajectory", "wind",
     "archive", "campaign",
     "synth",
+    "stability",
 ]
 
 

@@ -15,10 +15,15 @@ from dataclasses import dataclass
 
 import control as ct
 import numpy as np
+import xarray as xr
 
 from .dynamics import INDEX
 
-__all__ = ["Margins", "classify_margins", "mode_pole", "backlash_limit_cycles", "nichols_data"]
+__all__ = [
+    "Margins", "classify_margins", "mode_pole", "rigid_pole", "backlash_limit_cycles", "BacklashResponse",
+    "backlash", "nichols_data", "analysis_times", "stability_analysis", "plot_nichols", "plot_margins",
+    "plot_cnaphi", "register_cli", "ANALYSIS_TIMES", "REFERENCE_BACKLASH_DEG",
+]
 
 log = logging.getLogger(__name__)
 
@@ -115,20 +120,563 @@ def nichols_data(L, w):
     return 20 * np.log10(np.abs(Lw)), np.degrees(np.unwrap(np.angle(Lw)))
 
 
-def backlash_limit_cycles(L, width, *, amplitudes=None, omega=None):
-    """Predicted backlash limit cycles of the loop ``L`` (describing function).
+def backlash(u, width, y0=0.0):
+    """Reference play operator (backlash of total width ``width``) applied to the sequence ``u``.
 
-    The backlash (total width ``width``, rad) sits at the actuator output; the rest of the
-    loop is ``L``.  Returns a list of (frequency Hz, amplitude rad) intersections of the
-    Nyquist locus of L with -1/N(A), from python-control's describing_function_response.
+    The output stays put while the input moves inside the play band and follows the input
+    shifted by half the width once it pushes on either side:
+    ``y_k = min(max(y_{k-1}, u_k - width/2), u_k + width/2)``.
+
+    Parameters
+    ----------
+    u : array_like, rad
+        Input (motor-side position) samples.
+    width : float, rad
+        Total backlash width (the play is +-width/2).
+    y0 : float, rad
+        Initial output (nozzle-side position).
+
+    Returns
+    -------
+    ndarray, rad
+        Output samples, same shape as ``u``.
     """
-    if width <= 0:
+    u = np.asarray(u, float)
+    if width < 0:
+        raise ValueError(f"width must be >= 0, got {width}")
+    h = 0.5 * width
+    y = np.empty_like(u)
+    prev = float(y0)
+    for k, uk in enumerate(u.ravel()):
+        prev = min(max(prev, uk - h), uk + h)
+        y.flat[k] = prev
+    return y
+
+
+@dataclass
+class BacklashResponse:
+    """Describing-function analysis of one loop with backlash (what :func:`backlash_limit_cycles` returns).
+
+    Attributes
+    ----------
+    omega : ndarray, rad/s
+        Frequency grid of the loop response.
+    loop : ndarray, complex
+        L(exp(j omega dt)) on ``omega``.
+    amplitudes : ndarray, rad
+        Amplitude grid of the describing function (input of the backlash).
+    locus : ndarray, complex
+        -1/N(A) on ``amplitudes``.
+    intersections : list of (float, float, bool)
+        Predicted limit cycles: (frequency Hz, amplitude rad, stable).
+    """
+
+    omega: np.ndarray
+    loop: np.ndarray
+    amplitudes: np.ndarray
+    locus: np.ndarray
+    intersections: list
+
+
+def _segment_intersections(p, q):
+    """Parameters (i, s, j, t) of every crossing of polyline p (complex) with polyline q."""
+    p0, dp = p[:-1], np.diff(p)
+    q0, dq = q[:-1], np.diff(q)
+    # keep only p segments whose bounding box meets q's
+    lo_r, hi_r = q.real.min(), q.real.max()
+    lo_i, hi_i = q.imag.min(), q.imag.max()
+    pr = np.stack([p[:-1].real, p[1:].real])
+    pi_ = np.stack([p[:-1].imag, p[1:].imag])
+    keep = np.nonzero((pr.max(0) >= lo_r) & (pr.min(0) <= hi_r) & (pi_.max(0) >= lo_i) & (pi_.min(0) <= hi_i))[0]
+    out = []
+    if keep.size == 0:
+        return out
+    a0, da = p0[keep][:, None], dp[keep][:, None]
+    b0, db = q0[None, :], dq[None, :]
+    cross = lambda x, y: x.real * y.imag - x.imag * y.real  # noqa: E731
+    den = cross(da, db)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = cross(b0 - a0, db) / den
+        t = cross(b0 - a0, da) / den
+    hit = (den != 0) & (s >= 0) & (s < 1) & (t >= 0) & (t < 1)
+    for ii, jj in zip(*np.nonzero(hit)):
+        out.append((int(keep[ii]), float(s[ii, jj]), int(jj), float(t[ii, jj])))
+    return out
+
+
+def _cl_radius(L, n):
+    """Spectral radius of the discrete loop ``L`` closed through the (complex) gain ``n``."""
+    A, B, C, D = (np.asarray(L.A), np.asarray(L.B), np.asarray(L.C), np.asarray(L.D))
+    acl = A - B @ (n * C) / (1.0 + n * D[0, 0])
+    return float(np.abs(np.linalg.eigvals(acl)).max())
+
+
+def backlash_limit_cycles(L, width, *, amplitudes=None, omega=None):
+    """Predicted backlash limit cycles of the discrete loop ``L`` (describing function).
+
+    The backlash (total width ``width``) sits in the loop ``L`` (broken at the actuator
+    input, negative feedback): a limit cycle is predicted where ``L(exp(j w dt)) = -1/N(A)``
+    with N python-control's ``friction_backlash_nonlinearity(width)`` describing function.
+    python-control's ``describing_function_response`` evaluates the loop at z = j w, which
+    is wrong for sampled loops, so the intersection is computed here: polyline crossings of
+    the frequency response with the -1/N locus, refined by Newton on (log A, w).  A cycle is
+    stable (Loeb) when the quasi-linear loop closed through N(A) is stable just above A and
+    unstable just below.
+
+    Parameters
+    ----------
+    L : control.StateSpace, discrete
+        Loop transfer for negative feedback.
+    width : float, rad
+        Backlash total width.
+    amplitudes : array, rad, optional
+        Describing-function amplitude grid; None: 800 points from width/2 to 2000 width.
+    omega : array, rad/s, optional
+        Frequency grid; None: 6000 points from 0.01 Hz to 0.999 of the Nyquist frequency.
+
+    Returns
+    -------
+    cycles : list of (float, float, bool)
+        (frequency Hz, amplitude rad at the backlash input, stable).
+    response : BacklashResponse or None
+        Loop response and locus (None when ``width`` is 0).
+    """
+    import scipy.optimize as so
+
+    if width < 0:
+        raise ValueError(f"width must be >= 0, got {width}")
+    if width == 0:
         return [], None
-    F = ct.friction_backlash_nonlinearity(width / 2.0)
+    dt = float(L.dt)
+    F = ct.friction_backlash_nonlinearity(width)
     if amplitudes is None:
-        amplitudes = np.geomspace(width / 2 * 1.001, width * 200, 400)
+        amplitudes = np.geomspace(width / 2 * (1 + 1e-4), width * 2000, 800)
     if omega is None:
-        omega = np.geomspace(0.05, 0.999 * np.pi / L.dt, 2000)
-    resp = ct.describing_function_response(L, F, amplitudes, omega, refine=True)
-    cycles = [(float(w) / (2 * np.pi), float(a)) for a, w in resp.intersections]
-    return cycles, resp
+        omega = np.geomspace(2 * np.pi * 0.01, 0.999 * np.pi / dt, 6000)
+    amplitudes, omega = np.asarray(amplitudes, float), np.asarray(omega, float)
+    Lw = _freq_resp(L, omega)
+    N = np.array([F.describing_function(a) for a in amplitudes], complex)
+    locus = -1.0 / N
+    cycles = []
+    for i, s, j, t in _segment_intersections(Lw, locus):
+        w0 = omega[i] + s * (omega[i + 1] - omega[i])
+        a0 = amplitudes[j] * (amplitudes[j + 1] / amplitudes[j]) ** t
+
+        def res(x):
+            a, w = np.exp(x[0]), x[1]
+            if a <= width / 2 or not 0 < w < np.pi / dt:
+                return [1e3, 1e3]
+            r = 1.0 + F.describing_function(a) * complex(np.squeeze(L(np.exp(1j * w * dt))))
+            return [r.real, r.imag]
+
+        sol = so.root(res, [np.log(a0), w0], method="hybr")
+        if sol.success and np.hypot(*res(sol.x)) < 1e-8:
+            a, w = float(np.exp(sol.x[0])), float(sol.x[1])
+        else:
+            log.warning("describing-function refinement failed near %.3f Hz; keeping the grid estimate", w0 / 2 / np.pi)
+            a, w = float(a0), float(w0)
+        if any(abs(w / (2 * np.pi) - c[0]) < 1e-4 * max(1.0, c[0]) and abs(a - c[1]) < 1e-4 * a for c in cycles):
+            continue
+        eps = 1e-3
+        stable = (_cl_radius(L, F.describing_function(a * (1 + eps))) < 1.0
+                  and _cl_radius(L, F.describing_function(a * (1 - eps))) > 1.0)
+        cycles.append((w / (2 * np.pi), a, bool(stable)))
+    cycles.sort()
+    return cycles, BacklashResponse(omega, Lw, amplitudes, locus, cycles)
+
+
+def rigid_pole(L, f_design, zeta_design, f_max):
+    """Rigid closed-loop pole: the one nearest the design pole, below ``f_max``.
+
+    Parameters
+    ----------
+    L : control.StateSpace, discrete
+        Loop transfer for negative feedback.
+    f_design : float, Hz
+        Design rigid closed-loop frequency.
+    zeta_design : float, 1
+        Design damping.
+    f_max : float, Hz
+        Upper bound of the rigid band (e.g. 0.6 f1).
+
+    Returns
+    -------
+    frequency : float, Hz
+    damping : float, 1
+    """
+    from .control import closed_loop_modes
+
+    f, z, s = closed_loop_modes(L)
+    w = 2 * np.pi * f_design
+    s0 = complex(-zeta_design * w, w * np.sqrt(max(1 - zeta_design**2, 0.0)))
+    ok = f < f_max
+    if not ok.any():
+        return np.nan, np.nan
+    i = np.nonzero(ok)[0][int(np.argmin(np.abs(s[ok] - s0)))]
+    return float(f[i]), float(z[i])
+
+
+ANALYSIS_TIMES = (10.0, 20.0, 30.0, 40.0, 55.0, 70.0, 90.0)
+REFERENCE_BACKLASH_DEG = 0.1
+_MARGINS = {
+    "gm_low_db": ("dB", "low-frequency (aerodynamic) gain margin: allowed gain decrease"),
+    "pm_rigid_deg": ("degree", "rigid phase margin"),
+    "delay_margin_s": ("s", "rigid delay margin"),
+    "gm_high_db": ("dB", "high-frequency rigid gain margin"),
+    "pm_mode1_deg": ("degree", "first-mode phase margin (phase-stabilised)"),
+    "gm_mode1_db": ("dB", "-20 log10 max|L| around the first mode"),
+    "gm_mode2_db": ("dB", "second-mode gain margin (aliased frequency)"),
+    "gm_mode3_db": ("dB", "third-mode gain margin (aliased frequency)"),
+}
+
+
+def analysis_times(traj, times=ANALYSIS_TIMES):
+    """``times`` (s) plus the transonic and max-q instants of ``traj`` (attributes), sorted, rounded to 0.1 s."""
+    extra = [traj.attrs[k] for k in ("mach1_time", "max_q_time") if k in traj.attrs]
+    return np.unique(np.round(np.concatenate([np.asarray(times, float), np.asarray(extra, float)]), 1))
+
+
+def stability_analysis(mission, traj, times=None, *, controller=None, backlash_width=None,
+                       freq_scatter=(0.9, 1.0, 1.1), nichols_frequency=None):
+    """Frozen-time stability of the TVC loop at ``times``: margins, modes, Nichols data, backlash cycles.
+
+    Parameters
+    ----------
+    mission : postflight.mission.Mission
+    traj : xarray.Dataset
+        Trajectory the coefficients are frozen on.
+    times : array, s, optional
+        Analysis times; None: :func:`analysis_times` (10 ... 90 s plus transonic and max-q).
+    controller : postflight.control.Controller, optional
+        None: ``flight_software(mission)``.
+    backlash_width : float, rad, optional
+        Backlash total width of the describing-function analysis; None: the largest of the
+        nominal value, the upper scatter bound and the 0.1 deg reference width.
+    freq_scatter : tuple of float, 1
+        First-mode frequency multipliers at which the added damping is evaluated (the
+        controller keeps its FEM-scheduled filter).
+    nichols_frequency : array, Hz, optional
+        Nichols grid; None: 1500 points from 0.01 Hz to 0.999 of the Nyquist frequency.
+
+    Returns
+    -------
+    xarray.Dataset
+        On ``time`` (s): the classified margins, rigid and first-mode closed-loop poles,
+        loop-added first-mode damping (also vs ``freq_scatter``), the spectral radius of the
+        closed loop; on (``time``, ``frequency``): Nichols gain and phase; on ``amplitude``:
+        the -1/N locus; on (``time``, ``cycle``): predicted limit cycles (NaN-padded).
+    """
+    from .control import flight_software, open_loop
+    from .dynamics import Modifiers, coefficient_table
+
+    ctrl = flight_software(mission) if controller is None else controller
+    times = analysis_times(traj) if times is None else np.asarray(times, float)
+    if backlash_width is None:
+        backlash_width = max(mission.q("actuator", "backlash"),
+                             float(np.max(np.deg2rad(mission.spec["scatter"]["backlash"]["value"]))),
+                             np.deg2rad(REFERENCE_BACKLASH_DEG))
+    wn = 2 * np.pi * mission.q("actuator", "natural_frequency")
+    zeta_a = mission.q("actuator", "damping")
+    kw = dict(actuator_wn=wn, actuator_zeta=zeta_a)
+    f_r, z_r = mission.q("control", "rigid_frequency"), mission.q("control", "rigid_damping")
+    if nichols_frequency is None:
+        nichols_frequency = np.geomspace(0.01, 0.999 / (2 * ctrl.dt), 1500)
+    fn = np.asarray(nichols_frequency, float)
+    rows = coefficient_table(mission, traj, times, ctrl)
+    nt = len(times)
+    out = {k: np.full(nt, np.nan) for k in _MARGINS}
+    extra = {k: np.full(nt, np.nan) for k in ("rigid_crossover", "rigid_frequency", "rigid_damping", "mode1_frequency",
+                                              "mode1_damping", "mode1_added_damping", "spectral_radius",
+                                              "mode1_fem_frequency")}
+    scat = np.full((nt, len(freq_scatter)), np.nan)
+    gain = np.full((nt, len(fn)), np.nan)
+    phase = np.full((nt, len(fn)), np.nan)
+    ncyc = 4
+    cyc_f = np.full((nt, ncyc), np.nan)
+    cyc_a = np.full((nt, ncyc), np.nan)
+    cyc_s = np.full((nt, ncyc), np.nan)
+    locus = None
+    for i, (t, row) in enumerate(zip(times, rows)):
+        L, _, _ = open_loop(ctrl, row, **kw)
+        wm = [row[INDEX[f"w{k}"]] for k in (1, 2, 3)]
+        mg = classify_margins(L, wm)
+        for k in _MARGINS:
+            out[k][i] = getattr(mg, k)
+        extra["rigid_crossover"][i] = mg.wc_rigid / (2 * np.pi)
+        f1 = wm[0] / (2 * np.pi)
+        extra["mode1_fem_frequency"][i] = f1
+        extra["rigid_frequency"][i], extra["rigid_damping"][i] = rigid_pole(L, f_r, z_r, 0.6 * f1)
+        fm, zm, dz = mode_pole(L, row)
+        extra["mode1_frequency"][i], extra["mode1_damping"][i], extra["mode1_added_damping"][i] = fm, zm, dz
+        extra["spectral_radius"][i] = float(np.abs(ct.feedback(L, 1, sign=-1).poles()).max())
+        for j, fs in enumerate(freq_scatter):
+            if fs == 1.0:
+                scat[i, j] = dz
+                continue
+            rs = coefficient_table(mission, traj, [t], ctrl, Modifiers(freq=(fs, 1.0, 1.0)))[0]
+            Ls, _, _ = open_loop(ctrl, rs, **kw)
+            scat[i, j] = mode_pole(Ls, rs)[2]
+        g, p = nichols_data(L, 2 * np.pi * fn)
+        p = p - 360.0 * np.ceil(p[0] / 360.0)  # low-frequency phase in (-360, 0]
+        gain[i], phase[i] = g, p
+        cycles, resp = backlash_limit_cycles(L, backlash_width)
+        if resp is not None:
+            locus = resp
+        for j, (fc, ac, st) in enumerate(cycles[:ncyc]):
+            cyc_f[i, j], cyc_a[i, j], cyc_s[i, j] = fc, np.rad2deg(ac), float(st)
+        log.info("t=%.1f s: %s; rigid %.3f Hz/%.3f; mode1 %+.4f; cycles %s", t, mg, extra["rigid_frequency"][i],
+                 extra["rigid_damping"][i], dz, cycles)
+    v = lambda dims, x, u, ln: (dims, x, {"units": u, "long_name": ln})  # noqa: E731
+    data = {k: v("time", out[k], *_MARGINS[k]) for k in _MARGINS}
+    data.update({
+        "rigid_crossover_frequency": v("time", extra["rigid_crossover"], "Hz", "rigid gain-crossover frequency"),
+        "rigid_frequency": v("time", extra["rigid_frequency"], "Hz", "rigid closed-loop frequency"),
+        "rigid_damping": v("time", extra["rigid_damping"], "1", "rigid closed-loop damping ratio"),
+        "mode1_fem_frequency": v("time", extra["mode1_fem_frequency"], "Hz", "first-mode open-loop (FEM) frequency"),
+        "mode1_frequency": v("time", extra["mode1_frequency"], "Hz", "first-mode closed-loop frequency"),
+        "mode1_damping": v("time", extra["mode1_damping"], "1", "first-mode closed-loop damping ratio"),
+        "mode1_added_damping": v("time", extra["mode1_added_damping"], "1", "first-mode damping added by the loop"),
+        "mode1_added_damping_scatter": v(("time", "freq_scatter"), scat, "1",
+                                         "first-mode damping added by the loop vs first-mode frequency multiplier"),
+        "spectral_radius": v("time", extra["spectral_radius"], "1", "largest closed-loop pole modulus (< 1: stable)"),
+        "nichols_gain_db": v(("time", "frequency"), gain, "dB", "open-loop gain"),
+        "nichols_phase_deg": v(("time", "frequency"), phase, "degree", "open-loop phase (unwrapped)"),
+        "df_locus_gain_db": v("amplitude", 20 * np.log10(np.abs(locus.locus)), "dB", "backlash -1/N(A) gain"),
+        "df_locus_phase_deg": v("amplitude", np.degrees(np.angle(locus.locus)), "degree", "backlash -1/N(A) phase"),
+        "limit_cycle_frequency": v(("time", "cycle"), cyc_f, "Hz", "predicted backlash limit-cycle frequency"),
+        "limit_cycle_amplitude": v(("time", "cycle"), cyc_a, "degree",
+                                   "predicted limit-cycle amplitude at the backlash input"),
+        "limit_cycle_stable": v(("time", "cycle"), cyc_s, "1", "1: stable limit cycle (Loeb), 0: unstable"),
+    })
+    ds = xr.Dataset(data, coords={
+        "time": ("time", times, {"units": "s", "long_name": "analysis time from lift-off"}),
+        "frequency": ("frequency", fn, {"units": "Hz", "long_name": "frequency"}),
+        "freq_scatter": ("freq_scatter", np.asarray(freq_scatter, float),
+                         {"units": "1", "long_name": "first-mode frequency multiplier"}),
+        "amplitude": ("amplitude", np.rad2deg(locus.amplitudes), {"units": "degree",
+                                                                  "long_name": "backlash input amplitude"}),
+        "cycle": ("cycle", np.arange(ncyc), {"units": "1", "long_name": "limit-cycle index"}),
+    })
+    ds.attrs.update({"mission": mission.name, "backlash_width_deg": float(np.rad2deg(backlash_width)),
+                     "transonic_time": float(traj.attrs.get("mach1_time", np.nan)),
+                     "max_q_time": float(traj.attrs.get("max_q_time", np.nan)),
+                     "loop": "discrete 25 Hz, broken at the actuator input, ZOH, one computation delay, "
+                             "avionics delay (Pade for the fractional part)"})
+    return ds
+
+
+def _wrap_nichols(phase, gain):
+    """Phase wrapped to [-360, 0) deg with NaN breaks where it wraps (for plotting)."""
+    p = np.mod(phase, 360.0) - 360.0
+    jump = np.abs(np.diff(p)) > 180.0
+    p, g = p.copy(), gain.copy()
+    idx = np.nonzero(jump)[0] + 1
+    return np.insert(p, idx, np.nan), np.insert(g, idx, np.nan)
+
+
+def plot_nichols(ds, path):
+    """Multi-panel Nichols chart (one panel per analysis time) with the backlash -1/N locus and limit cycles.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Output of :func:`stability_analysis`.
+    path : path-like
+        PNG to write.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    nt = ds.sizes["time"]
+    ncol = 3
+    nrow = int(np.ceil(nt / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.6 * nrow), squeeze=False)
+    f = ds.frequency.values
+    lp, lg = _wrap_nichols(ds.df_locus_phase_deg.values, ds.df_locus_gain_db.values)
+    for i, ax in enumerate(axes.ravel()):
+        if i >= nt:
+            ax.set_axis_off()
+            continue
+        d = ds.isel(time=i)
+        p, g = _wrap_nichols(d.nichols_phase_deg.values, d.nichols_gain_db.values)
+        ax.plot(p, g, lw=1.0, color="C0", label="L(jw)")
+        ax.plot(lp, lg, lw=1.2, color="C3", ls="--", label=f"-1/N(A), backlash {ds.attrs['backlash_width_deg']:.2f} deg")
+        ax.plot([-180], [0], "k+", ms=10, mew=1.5)
+        # mark the first mode and the rigid crossover
+        for fr, mk, lab in ((float(d.mode1_fem_frequency), "s", "f1"), (float(d.rigid_crossover_frequency), "o", "wc")):
+            if np.isfinite(fr):
+                k = int(np.argmin(np.abs(f - fr)))
+                pk = np.mod(d.nichols_phase_deg.values[k], 360.0) - 360.0
+                ax.plot(pk, d.nichols_gain_db.values[k], mk, color="C0", mfc="none", ms=6)
+                ax.annotate(lab, (pk, d.nichols_gain_db.values[k]), fontsize=7, xytext=(3, 3),
+                            textcoords="offset points")
+        for fc, ac, st in zip(d.limit_cycle_frequency.values, d.limit_cycle_amplitude.values,
+                              d.limit_cycle_stable.values):
+            if np.isfinite(fc):
+                k = int(np.argmin(np.abs(f - fc)))
+                pk = np.mod(d.nichols_phase_deg.values[k], 360.0) - 360.0
+                ax.plot(pk, d.nichols_gain_db.values[k], "*", color="C3", ms=11)
+                ax.annotate(f"LC {fc:.2f} Hz\n{ac:.3f} deg{'' if st else ' (unstable)'}",
+                            (pk, d.nichols_gain_db.values[k]), fontsize=7, xytext=(5, -18),
+                            textcoords="offset points", color="C3")
+        ax.set_xlim(-360, 0)
+        ax.set_ylim(-40, 40)
+        ax.set_xticks(np.arange(-360, 1, 90))
+        ax.grid(alpha=0.3)
+        ax.set_title(f"t = {float(d.time):.1f} s", fontsize=9)
+        ax.set_xlabel("open-loop phase (deg)", fontsize=8)
+        ax.set_ylabel("open-loop gain (dB)", fontsize=8)
+        if i == 0:
+            ax.legend(fontsize=7, loc="lower left")
+    fig.suptitle(f"{ds.attrs.get('mission', '')} frozen TVC loop, Nichols (loop broken at the actuator input)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_margins(ds, path):
+    """Margins, rigid and first-mode closed-loop poles vs analysis time (PNG at ``path``)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = ds.time.values
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    a = ax[0, 0]
+    for k, lab in (("gm_low_db", "GM low (aero)"), ("gm_high_db", "GM high (rigid)"),
+                   ("gm_mode2_db", "GM mode 2"), ("gm_mode3_db", "GM mode 3")):
+        a.plot(t, ds[k], "o-", label=lab)
+    a.axhline(4.5, color="k", ls=":", lw=1)
+    a.axhline(6.0, color="k", ls="--", lw=0.8)
+    a.set_ylabel("gain margin (dB)")
+    a.legend(fontsize=8)
+    a = ax[0, 1]
+    a.plot(t, ds.pm_rigid_deg, "o-", label="PM rigid")
+    a.plot(t, ds.pm_mode1_deg, "s-", label="PM mode 1")
+    a.axhline(25, color="k", ls=":", lw=1)
+    a.axhline(30, color="k", ls="--", lw=0.8)
+    a.set_ylabel("phase margin (deg)")
+    a.legend(fontsize=8)
+    a = ax[1, 0]
+    a.plot(t, ds.rigid_frequency, "o-", label="rigid closed-loop frequency (Hz)")
+    a.plot(t, ds.rigid_damping, "s-", label="rigid closed-loop damping (1)")
+    a.plot(t, ds.delay_margin_s, "^-", label="delay margin (s)")
+    a.axhspan(0.2, 0.5, color="C0", alpha=0.08)
+    a.set_xlabel("time from lift-off (s)")
+    a.legend(fontsize=8)
+    a = ax[1, 1]
+    for j, fs in enumerate(ds.freq_scatter.values):
+        a.plot(t, 100 * ds.mode1_added_damping_scatter.values[:, j], "o-", label=f"f1 x {fs:.2f}")
+    a.axhline(0, color="k", lw=0.8)
+    a.set_ylabel("first-mode damping added by the loop (%)")
+    a.set_xlabel("time from lift-off (s)")
+    a.legend(fontsize=8)
+    for a in ax.ravel():
+        a.grid(alpha=0.3)
+        for key, ls in (("transonic_time", "-."), ("max_q_time", ":")):
+            tv = ds.attrs.get(key, np.nan)
+            if np.isfinite(tv):
+                a.axvline(tv, color="0.5", ls=ls, lw=0.8)
+    fig.suptitle(f"{ds.attrs.get('mission', '')} frozen TVC loop vs time (dash-dot: Mach 1, dotted: max-q)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_cnaphi(mission, traj, path):
+    """CNaPhi_k of modes 1-3 vs time along ``traj`` with the transonic instant marked (paper Figure 7)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .dynamics import cna_phi_vs_time
+
+    t = traj.time.values
+    t = t[t <= min(t[-1], traj.attrs.get("burnout_time", t[-1]))][::5]
+    c = cna_phi_vs_time(mission, traj, t)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for k in range(c.shape[1]):
+        ax.plot(t, c[:, k], label=f"mode {k + 1}")
+    tv = traj.attrs.get("mach1_time", np.nan)
+    if np.isfinite(tv):
+        ax.axvline(tv, color="0.4", ls="-.", lw=1, label=f"Mach 1 ({tv:.1f} s)")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xlabel("time from lift-off (s)")
+    ax.set_ylabel("CNaPhi (kg-1/2 rad-1)")
+    ax.set_title(f"{mission.name}: aero-elastic integral CNaPhi = int Phi dCNa/dx dx")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _cmd_stability(args) -> int:
+    from pathlib import Path
+
+    from .errors import ConfigError
+    from .mission import load_mission
+    from .provenance import write_dataset
+
+    mission = load_mission(args.mission)
+    inputs = [args.mission]
+    if args.trajectory is not None:
+        if not Path(args.trajectory).is_file():
+            raise ConfigError(f"--trajectory {args.trajectory}: file not found (expected a trajectory NetCDF "
+                              "written by 'postflight trajectory')")
+        traj = xr.load_dataset(args.trajectory)
+        missing = [k for k in ("velocity", "mach", "dynamic_pressure", "pressure") if k not in traj]
+        if missing:
+            raise ConfigError(f"{args.trajectory}: missing trajectory variables {missing}")
+        inputs.append(args.trajectory)
+    else:
+        from .atmosphere import Atmosphere
+        from .trajectory import compute_trajectory
+
+        traj = compute_trajectory(mission, Atmosphere(mission.spec["atmosphere"]["model"]))
+    times = None
+    if args.times:
+        try:
+            times = np.array([float(x) for x in args.times.split(",")])
+        except ValueError as e:
+            raise ConfigError(f"--times {args.times!r}: expected comma-separated seconds") from e
+        times = np.unique(np.concatenate([times, analysis_times(traj, ())]))
+    ds = stability_analysis(mission, traj, times)
+    write_dataset(ds, args.out, title=f"{mission.name} frozen-time TVC loop stability",
+                  source="postflight.stability.stability_analysis (python-control)", config=mission.spec,
+                  inputs=inputs)
+    if args.figure_dir is not None:
+        fd = Path(args.figure_dir)
+        fd.mkdir(parents=True, exist_ok=True)
+        plot_nichols(ds, fd / "nichols.png")
+        plot_margins(ds, fd / "margins.png")
+        plot_cnaphi(mission, traj, fd / "cnaphi.png")
+    ok = np.isfinite(ds.limit_cycle_frequency.values)
+    print(f"{args.out}: {ds.sizes['time']} analysis times; rigid GM low >= {float(ds.gm_low_db.min()):.2f} dB, "
+          f"GM high >= {float(ds.gm_high_db.min()):.2f} dB, PM >= {float(ds.pm_rigid_deg.min()):.1f} deg; "
+          f"rigid {float(ds.rigid_frequency.min()):.3f}-{float(ds.rigid_frequency.max()):.3f} Hz; mode-1 added "
+          f"damping {100 * float(ds.mode1_added_damping.min()):+.2f}..{100 * float(ds.mode1_added_damping.max()):+.2f} %; "
+          f"{int(ok.sum())} predicted limit cycle(s) with {ds.attrs['backlash_width_deg']:.3f} deg backlash")
+    return 0
+
+
+def register_cli(subparsers) -> None:
+    """Add ``postflight stability``."""
+    from pathlib import Path
+
+    p = subparsers.add_parser("stability", help="frozen-time TVC loop margins, Nichols data, backlash limit cycles")
+    p.add_argument("mission", type=Path, help="mission file config/missions/{mission}.yaml")
+    p.add_argument("--trajectory", type=Path, default=None,
+                   help="trajectory NetCDF (default: computed with the mission's model atmosphere)")
+    p.add_argument("--out", type=Path, required=True, help="output NetCDF, e.g. results/VV01/stability.nc")
+    p.add_argument("--figure-dir", type=Path, default=None, help="write nichols.png, margins.png, cnaphi.png here")
+    p.add_argument("--times", default=None,
+                   help="comma-separated analysis times, s (default 10,20,30,40,55,70,90 + Mach 1 and max-q)")
+    p.set_defaults(func=_cmd_stability)
