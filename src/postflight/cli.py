@@ -15,7 +15,7 @@ __all__ = ["main"]
 # Each module listed here defines ``register_cli(subparsers)`` adding its subcommands
 # (``parser.set_defaults(func=callable(args) -> int)``).
 _COMMAND_MODULES = [
-    "telemetry",
+    "telemetry", "stages",
     "trajectory", "wind",
     "archive", "campaign",
     "synth",

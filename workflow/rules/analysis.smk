@@ -1,0 +1,107 @@
+# Signal analysis, modal identification and loop stability.
+
+
+rule identify_modes:
+    input:
+        mission=mission_file,
+        level1="results/{mission}/level1.nc",
+        code=src("stages", "modal", "mission"),
+    output:
+        modes="results/{mission}/modes.nc",
+        figure=report(
+            "results/{mission}/figures/modes.png",
+            caption="../report/modes.rst",
+            category="3. Modal identification",
+            labels={"mission": "{mission}", "figure": "modes"},
+        ),
+        stabilisation=report(
+            "results/{mission}/figures/stabilisation.png",
+            caption="../report/stabilisation.rst",
+            category="3. Modal identification",
+            labels={"mission": "{mission}", "figure": "stabilisation"},
+        ),
+    params:
+        analysis={
+            k: config["analysis"][k] for k in ("modal_window", "modal_overlap")
+        },
+    log:
+        "logs/{mission}/identify_modes.log",
+    benchmark:
+        "benchmarks/{mission}/identify_modes.tsv"
+    threads: 2
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    shell:
+        "postflight modes {input.mission} --level1 {input.level1} --out {output.modes}"
+        " --figure-dir results/{wildcards.mission}/figures > {log} 2>&1"
+
+
+rule analyse_spectra:
+    input:
+        mission=mission_file,
+        level1="results/{mission}/level1.nc",
+        modes="results/{mission}/modes.nc",
+        code=src("stages", "spectral", "modal", "control", "mission"),
+    output:
+        spectra="results/{mission}/spectra.nc",
+        band=report(
+            "results/{mission}/figures/band_4hz.png",
+            caption="../report/band_4hz.rst",
+            category="2. The observation",
+            labels={"mission": "{mission}", "figure": "band_4hz"},
+        ),
+        spectrogram=report(
+            "results/{mission}/figures/spectrogram.png",
+            caption="../report/spectrogram.rst",
+            category="2. The observation",
+            labels={"mission": "{mission}", "figure": "spectrogram"},
+        ),
+        tvc=report(
+            "results/{mission}/figures/tvc_check.png",
+            caption="../report/tvc_check.rst",
+            category="2. The observation",
+            labels={"mission": "{mission}", "figure": "tvc_check"},
+        ),
+    params:
+        analysis={
+            k: config["analysis"][k]
+            for k in (
+                "band_halfwidth",
+                "rigid_band",
+                "envelope_smoothing",
+                "phases",
+                "modal_window",
+            )
+        },
+    log:
+        "logs/{mission}/analyse_spectra.log",
+    benchmark:
+        "benchmarks/{mission}/analyse_spectra.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    shell:
+        "postflight spectra {input.mission} --level1 {input.level1} --modes {input.modes}"
+        " --out {output.spectra} --figure-dir results/{wildcards.mission}/figures > {log} 2>&1"
+
+
+rule analyse_stability:
+    input:
+        mission=mission_file,
+        trajectory="results/{mission}/trajectory.nc",
+        code=src("stability", "control", "dynamics", "mission"),
+    output:
+        stability="results/{mission}/stability.nc",
+    log:
+        "logs/{mission}/analyse_stability.log",
+    benchmark:
+        "benchmarks/{mission}/analyse_stability.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=20,
+    shell:
+        "postflight stability {input.mission} --trajectory {input.trajectory}"
+        " --out {output.stability} --figure-dir results/{wildcards.mission}/figures > {log} 2>&1"
