@@ -94,6 +94,19 @@ rule analyse_stability:
         code=src("stability", "control", "dynamics", "mission"),
     output:
         stability="results/{mission}/stability.nc",
+        nichols=report(
+            "results/{mission}/figures/nichols.png",
+            caption="../report/nichols.rst",
+            category="4. Control loop",
+            labels={"mission": "{mission}", "figure": "nichols"},
+        ),
+        margins="results/{mission}/figures/margins.png",
+        cnaphi=report(
+            "results/{mission}/figures/cnaphi.png",
+            caption="../report/cnaphi.rst",
+            category="5. Aero-elasticity and wind",
+            labels={"mission": "{mission}", "figure": "cnaphi"},
+        ),
     log:
         "logs/{mission}/analyse_stability.log",
     benchmark:

@@ -1,6 +1,7 @@
 # Shared helpers: configuration check, mission files, stage availability, targets of rule all.
 import glob
 import os
+import sys
 
 import yaml
 from snakemake.utils import validate
@@ -10,6 +11,10 @@ from postflight.errors import ConfigError
 
 
 validate(config, schema="../schemas/config.schema.yaml")
+
+# Rules call the `postflight` console script: find it next to the Python running Snakemake
+# (e.g. .venv/bin) even when that directory is not on PATH.
+os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", "")
 
 
 HYPOTHESES = (
@@ -23,7 +28,7 @@ HYPOTHESES = (
 
 # Stages whose CLI exists; rule all only requests their outputs. Add a stage here when its
 # `postflight` subcommand is delivered (reconstruct, hypothesis and verdict: the lead's;
-# stability: the colleague's stability CLI).
+# analyse_stability: `postflight stability`).
 AVAILABLE_STAGES = [
     "synthesize_flight",
     "decode_telemetry",
@@ -31,6 +36,7 @@ AVAILABLE_STAGES = [
     "compute_wind",
     "identify_modes",
     "analyse_spectra",
+    "analyse_stability",
     "reconstruct",
     "simulate_hypothesis",
     "verdict",
