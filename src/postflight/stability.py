@@ -44,7 +44,19 @@ class Margins:
 
 
 def _freq_resp(L, w):
-    return np.asarray(L.frequency_response(w).complex).ravel()
+    """SISO frequency response L(exp(j w dt)) (or L(j w) when continuous) on ``w`` rad/s, batched solves."""
+    w = np.asarray(w, float)
+    if not isinstance(L, ct.StateSpace) or L.ninputs != 1 or L.noutputs != 1:
+        return np.asarray(L.frequency_response(w).complex).ravel()
+    A, B, C, D = (np.asarray(L.A), np.asarray(L.B), np.asarray(L.C), np.asarray(L.D))
+    z = np.exp(1j * w * L.dt) if L.isdtime(strict=True) else 1j * w
+    out = np.empty(len(w), complex)
+    eye = np.eye(A.shape[0])
+    for k in range(0, len(w), 512):
+        zz = z[k:k + 512]
+        x = np.linalg.solve(zz[:, None, None] * eye - A, np.broadcast_to(B, (len(zz),) + B.shape))
+        out[k:k + 512] = (C @ x)[:, 0, 0] + D[0, 0]
+    return out
 
 
 def classify_margins(L, w_modes) -> Margins:
@@ -383,6 +395,8 @@ def stability_analysis(mission, traj, times=None, *, controller=None, backlash_w
         nichols_frequency = np.geomspace(0.01, 0.999 / (2 * ctrl.dt), 1500)
     fn = np.asarray(nichols_frequency, float)
     rows = coefficient_table(mission, traj, times, ctrl)
+    rows_scatter = [rows if fs == 1.0 else coefficient_table(mission, traj, times, ctrl, Modifiers(freq=(fs, 1.0, 1.0)))
+                    for fs in freq_scatter]
     nt = len(times)
     out = {k: np.full(nt, np.nan) for k in _MARGINS}
     extra = {k: np.full(nt, np.nan) for k in ("rigid_crossover", "rigid_frequency", "rigid_damping", "mode1_frequency",
@@ -413,7 +427,7 @@ def stability_analysis(mission, traj, times=None, *, controller=None, backlash_w
             if fs == 1.0:
                 scat[i, j] = dz
                 continue
-            rs = coefficient_table(mission, traj, [t], ctrl, Modifiers(freq=(fs, 1.0, 1.0)))[0]
+            rs = rows_scatter[j][i]
             Ls, _, _ = open_loop(ctrl, rs, **kw)
             scat[i, j] = mode_pole(Ls, rs)[2]
         g, p = nichols_data(L, 2 * np.pi * fn)
