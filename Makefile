@@ -4,6 +4,9 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 JOBS ?= 2
+# With the Snakefile at the repository root Snakemake looks for profiles/default/, not
+# workflow/profiles/default/, so the workflow profile is named explicitly.
+PROFILE ?= workflow/profiles/default
 
 .PHONY: report test test-slow bench lint clean
 
@@ -15,7 +18,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 report: $(STAMP)
-	PATH=$(abspath $(BIN)):$$PATH $(BIN)/snakemake -j$(JOBS)
+	PATH=$(abspath $(BIN)):$$PATH $(BIN)/snakemake --workflow-profile $(PROFILE) -j$(JOBS)
 
 test: $(STAMP)
 	PATH=$(abspath $(BIN)):$$PATH $(BIN)/python -m pytest -q
@@ -27,7 +30,7 @@ bench: $(STAMP)
 	PATH=$(abspath $(BIN)):$$PATH sh -c 'for b in benchmarks/bench_*.py; do $(BIN)/python $$b || exit 1; done'
 
 lint: $(STAMP)
-	PATH=$(abspath $(BIN)):$$PATH $(BIN)/snakemake --lint
+	PATH=$(abspath $(BIN)):$$PATH $(BIN)/snakemake --workflow-profile $(PROFILE) --lint
 	PATH=$(abspath $(BIN)):$$PATH $(BIN)/snakefmt --check Snakefile workflow/rules
 
 clean:

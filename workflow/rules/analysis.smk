@@ -20,18 +20,18 @@ rule identify_modes:
             category="3. Modal identification",
             labels={"mission": "{mission}", "figure": "stabilisation"},
         ),
-    params:
-        analysis={
-            k: config["analysis"][k] for k in ("modal_window", "modal_overlap")
-        },
     log:
         "logs/{mission}/identify_modes.log",
     benchmark:
         "benchmarks/{mission}/identify_modes.tsv"
+    conda:
+        "../envs/postflight.yaml"
     threads: 2
     resources:
         mem_mb=2000,
         runtime=10,
+    params:
+        analysis={k: config["analysis"][k] for k in ("modal_window", "modal_overlap")},
     shell:
         "postflight modes {input.mission} --level1 {input.level1} --out {output.modes}"
         " --figure-dir results/{wildcards.mission}/figures > {log} 2>&1"
@@ -63,6 +63,16 @@ rule analyse_spectra:
             category="2. The observation",
             labels={"mission": "{mission}", "figure": "tvc_check"},
         ),
+    log:
+        "logs/{mission}/analyse_spectra.log",
+    benchmark:
+        "benchmarks/{mission}/analyse_spectra.tsv"
+    conda:
+        "../envs/postflight.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
     params:
         analysis={
             k: config["analysis"][k]
@@ -74,14 +84,6 @@ rule analyse_spectra:
                 "modal_window",
             )
         },
-    log:
-        "logs/{mission}/analyse_spectra.log",
-    benchmark:
-        "benchmarks/{mission}/analyse_spectra.tsv"
-    threads: 1
-    resources:
-        mem_mb=2000,
-        runtime=10,
     shell:
         "postflight spectra {input.mission} --level1 {input.level1} --modes {input.modes}"
         " --out {output.spectra} --figure-dir results/{wildcards.mission}/figures > {log} 2>&1"
@@ -111,6 +113,8 @@ rule analyse_stability:
         "logs/{mission}/analyse_stability.log",
     benchmark:
         "benchmarks/{mission}/analyse_stability.tsv"
+    conda:
+        "../envs/postflight.yaml"
     threads: 1
     resources:
         mem_mb=2000,

@@ -1,6 +1,7 @@
 # Shared helpers: configuration check, mission files, stage availability, targets of rule all.
 import glob
 import os
+import shutil
 import sys
 
 import yaml
@@ -9,12 +10,14 @@ from snakemake.utils import validate
 from postflight.config import validate as validate_file
 from postflight.errors import ConfigError
 
-
 validate(config, schema="../schemas/config.schema.yaml")
 
 # Rules call the `postflight` console script: find it next to the Python running Snakemake
-# (e.g. .venv/bin) even when that directory is not on PATH.
-os.environ["PATH"] = os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", "")
+# (e.g. .venv/bin) when no `postflight` is on PATH.
+if shutil.which("postflight") is None:
+    os.environ["PATH"] = os.pathsep.join(
+        [os.path.dirname(sys.executable), os.environ.get("PATH", "")]
+    )
 
 
 HYPOTHESES = (
@@ -77,7 +80,11 @@ def mission_spec(mission):
 
 
 def _resolve(mission, rel):
-    return os.path.normpath(os.path.join("config/missions", rel)) if not os.path.isabs(rel) else rel
+    return (
+        os.path.normpath(os.path.join("config/missions", rel))
+        if not os.path.isabs(rel)
+        else rel
+    )
 
 
 def telemetry_kind(mission):
@@ -146,7 +153,7 @@ def telemetry_option(wildcards, input):
     if kind == "scenario":
         return f"--telemetry {input.raw}"
     if kind == "directory":
-        return "--telemetry " + _resolve(m, mission_spec(m)["telemetry"]["directory"])
+        return f"--telemetry {_resolve(m, mission_spec(m)['telemetry']['directory'])}"
     return ""
 
 
@@ -159,7 +166,10 @@ def truth_input(wildcards):
     """The scenario truth for the scorecard (synthetic missions only, once the verdict exists)."""
     m = wildcards.mission
     if is_synthetic(m) and "verdict" in AVAILABLE_STAGES:
-        return {"truth": f"results/{m}/truth/truth.nc", "verdict": f"results/{m}/verdict.json"}
+        return {
+            "truth": f"results/{m}/truth/truth.nc",
+            "verdict": f"results/{m}/verdict.json",
+        }
     return {}
 
 
@@ -171,13 +181,19 @@ def report_inputs(wildcards):
     """Every stage output of one mission that exists as a stage (AVAILABLE_STAGES)."""
     m = wildcards.mission
     files = {
-        "decode_telemetry": [f"results/{m}/level1.nc", f"results/{m}/decode_quality.json"],
+        "decode_telemetry": [
+            f"results/{m}/level1.nc",
+            f"results/{m}/decode_quality.json",
+        ],
         "compute_trajectory": [f"results/{m}/trajectory.nc"],
         "compute_wind": [f"results/{m}/wind.nc"],
         "identify_modes": [f"results/{m}/modes.nc"],
         "analyse_spectra": [f"results/{m}/spectra.nc"],
         "analyse_stability": [f"results/{m}/stability.nc"],
-        "reconstruct": [f"results/{m}/reconstruction.nc", f"results/{m}/discrepancy.json"],
+        "reconstruct": [
+            f"results/{m}/reconstruction.nc",
+            f"results/{m}/discrepancy.json",
+        ],
         "simulate_hypothesis": [f"results/{m}/hypotheses/{h}.json" for h in HYPOTHESES],
         "verdict": [
             f"results/{m}/verdict.json",
@@ -206,7 +222,7 @@ def archive_telemetry_option(wildcards):
     kind = telemetry_kind(m)
     if kind == "scenario":
         return f"--telemetry results/{m}/raw"
-    return "--telemetry " + _resolve(m, spec["telemetry"][kind])
+    return f"--telemetry {_resolve(m, spec['telemetry'][kind])}"
 
 
 def mission_targets(m):

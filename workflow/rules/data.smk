@@ -5,20 +5,24 @@ rule synthesize_flight:
     input:
         scenario_inputs,
         mission=mission_file,
-        code=src("synth", "simulate", "telemetry", "control", "dynamics", "wind", "mission"),
+        code=src(
+            "synth", "simulate", "telemetry", "control", "dynamics", "wind", "mission"
+        ),
     output:
         raw=directory("results/{mission}/raw"),
         truth="results/{mission}/truth/truth.nc",
-    params:
-        scenario=scenario_file,
     log:
         "logs/{mission}/synthesize_flight.log",
     benchmark:
         "benchmarks/{mission}/synthesize_flight.tsv"
+    conda:
+        "../envs/postflight.yaml"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=20,
+    params:
+        scenario=scenario_file,
     shell:
         "postflight synth {params.scenario} --out {output.raw} --truth {output.truth} > {log} 2>&1"
 
@@ -32,16 +36,18 @@ rule decode_telemetry:
         level1="results/{mission}/level1.nc",
         quality="results/{mission}/decode_quality.json",
         sounding="results/{mission}/sounding.dat",
-    params:
-        telemetry=telemetry_option,
     log:
         "logs/{mission}/decode_telemetry.log",
     benchmark:
         "benchmarks/{mission}/decode_telemetry.tsv"
+    conda:
+        "../envs/postflight.yaml"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
+    params:
+        telemetry=telemetry_option,
     shell:
         "postflight ingest {input.mission} {params.telemetry} --out {output.level1}"
         " --quality {output.quality} --sounding-out {output.sounding} > {log} 2>&1"

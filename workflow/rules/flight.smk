@@ -19,6 +19,8 @@ rule compute_trajectory:
         "logs/{mission}/compute_trajectory.log",
     benchmark:
         "benchmarks/{mission}/compute_trajectory.tsv"
+    conda:
+        "../envs/postflight.yaml"
     threads: 1
     resources:
         mem_mb=1000,
@@ -43,17 +45,19 @@ rule compute_wind:
             category="5. Aero-elasticity and wind",
             labels={"mission": "{mission}", "figure": "wind_efficiency"},
         ),
-    params:
-        seed=config["simulation"]["seed"],
-        meso_rms=meso_rms,
     log:
         "logs/{mission}/compute_wind.log",
     benchmark:
         "benchmarks/{mission}/compute_wind.tsv"
+    conda:
+        "../envs/postflight.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        seed=config["simulation"]["seed"],
+        meso_rms=meso_rms,
     shell:
         "postflight wind {input.mission} --sounding {input.sounding}"
         " --trajectory {input.trajectory} --out {output.wind} --seed {params.seed}"

@@ -8,26 +8,35 @@ rule reconstruct:
         trajectory="results/{mission}/trajectory.nc",
         sounding="results/{mission}/sounding.dat",
         modes="results/{mission}/modes.nc",
-        config="config/config.yaml",
-        code=src("reconstruct", "features", "simulate", "control", "dynamics", "wind", "mission"),
+        code=src(
+            "reconstruct",
+            "features",
+            "simulate",
+            "control",
+            "dynamics",
+            "wind",
+            "mission",
+        ),
     output:
         reconstruction="results/{mission}/reconstruction.nc",
         summary="results/{mission}/discrepancy.json",
-    params:
-        simulation=config["simulation"],
-        analysis=config["analysis"],
     log:
         "logs/{mission}/reconstruct.log",
     benchmark:
         "benchmarks/{mission}/reconstruct.tsv"
+    conda:
+        "../envs/postflight.yaml"
     threads: 2
     resources:
         mem_mb=4000,
         runtime=30,
+    params:
+        simulation=config["simulation"],
+        analysis=config["analysis"],
     shell:
         "postflight reconstruct {input.mission} --level1 {input.level1}"
         " --trajectory {input.trajectory} --sounding {input.sounding} --modes {input.modes}"
-        " --config {input.config} --out {output.reconstruction} --summary {output.summary}"
+        " --config config/config.yaml --out {output.reconstruction} --summary {output.summary}"
         " > {log} 2>&1"
 
 
@@ -39,21 +48,31 @@ rule simulate_hypothesis:
         sounding="results/{mission}/sounding.dat",
         modes="results/{mission}/modes.nc",
         reconstruction="results/{mission}/reconstruction.nc",
-        code=src("hypotheses", "features", "simulate", "control", "dynamics", "wind", "mission"),
+        code=src(
+            "hypotheses",
+            "features",
+            "simulate",
+            "control",
+            "dynamics",
+            "wind",
+            "mission",
+        ),
     output:
         netcdf="results/{mission}/hypotheses/{hypothesis}.nc",
         summary="results/{mission}/hypotheses/{hypothesis}.json",
-    params:
-        settings=lambda w: config["hypotheses"][w.hypothesis],
-        simulation=config["simulation"],
     log:
         "logs/{mission}/simulate_hypothesis/{hypothesis}.log",
     benchmark:
         "benchmarks/{mission}/simulate_hypothesis/{hypothesis}.tsv"
+    conda:
+        "../envs/postflight.yaml"
     threads: 2
     resources:
         mem_mb=4000,
         runtime=60,
+    params:
+        settings=lambda w: config["hypotheses"][w.hypothesis],
+        simulation=config["simulation"],
     shell:
         "postflight hypothesis {wildcards.hypothesis} {input.mission} --level1 {input.level1}"
         " --trajectory {input.trajectory} --sounding {input.sounding} --modes {input.modes}"
@@ -77,16 +96,18 @@ rule verdict:
         verdict="results/{mission}/verdict.json",
         netcdf="results/{mission}/verdict.nc",
         extended="results/{mission}/extended.nc",
-    params:
-        verdict=config["verdict"],
     log:
         "logs/{mission}/verdict.log",
     benchmark:
         "benchmarks/{mission}/verdict.tsv"
+    conda:
+        "../envs/postflight.yaml"
     threads: 2
     resources:
         mem_mb=4000,
         runtime=30,
+    params:
+        verdict=config["verdict"],
     shell:
         "postflight verdict {input.mission} --level1 {input.level1}"
         " --trajectory {input.trajectory} --sounding {input.sounding} --modes {input.modes}"

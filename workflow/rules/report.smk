@@ -16,16 +16,18 @@ rule report:
         code=src("report_content", "report", "stages", "mission"),
     output:
         html="results/{mission}/report.html",
-    params:
-        truth=truth_option,
     log:
         "logs/{mission}/report.log",
     benchmark:
         "benchmarks/{mission}/report.tsv"
+    conda:
+        "../envs/postflight.yaml"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
+    params:
+        truth=truth_option,
     shell:
         "postflight report {input.mission} --results results/{wildcards.mission}"
         " --config {input.config} --out {output.html} {params.truth} > {log} 2>&1"
@@ -39,17 +41,19 @@ rule archive:
         code=src("archive"),
     output:
         archive="results/{mission}/{mission}-archive.tar.gz",
-    params:
-        files=lambda w, input: " ".join(f"--file {f}" for f in input.files),
-        telemetry=archive_telemetry_option,
     log:
         "logs/{mission}/archive.log",
     benchmark:
         "benchmarks/{mission}/archive.tsv"
+    conda:
+        "../envs/postflight.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        files=lambda w, input: " ".join(f"--file {f}" for f in input.files),
+        telemetry=archive_telemetry_option,
     shell:
         "postflight archive --mission {wildcards.mission} --results results/{wildcards.mission}"
         " --out {output.archive} {params.files} --config config/config.yaml"
@@ -67,6 +71,8 @@ rule campaign:
         "logs/campaign.log",
     benchmark:
         "benchmarks/campaign.tsv"
+    conda:
+        "../envs/postflight.yaml"
     threads: 1
     resources:
         mem_mb=1000,
