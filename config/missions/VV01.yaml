@@ -77,7 +77,7 @@ wind:
   turbulence_rms: {value: 0.0, unit: m/s, source: "assumption: turbulence (< 50 m, slope -5/3) off; it acts above the first mode"}
 
 structural_excitation:
-  force_psd: {value: 1000.0, unit: N2/Hz, source: "assumption: broadband generalised force on each mode (buffet, combustion roughness) so that modes are identifiable"}
+  force_psd: {value: 200.0, unit: N2/Hz, source: "assumption: one-sided PSD of a broadband random lateral force at the fairing shoulder (x = 25.6 m: buffet, combustion roughness) that keeps the modes identifiable; about a third of the 4 Hz level that meso-scale wind gives"}
 
 scatter:   # foreseen scatter (bounds of a uniform draw, relative unless unit says otherwise)
   thrust: {value: 0.02, unit: "1", source: "assumption: P80 thrust dispersion"}

@@ -29,6 +29,7 @@ __all__ = [
     "closed_loop_modes",
     "DEFAULT_FILTER",
     "build_controller",
+    "flight_software",
 ]
 
 
@@ -323,3 +324,16 @@ def build_controller(mission, trajectory, *, bending: BendingFilter | None = Non
         aa_cutoff=mission.spec["sensors"]["antialias_cutoff"]["value"],
         avionics_delay=cq("avionics_delay"),
     )
+
+
+def flight_software(mission) -> Controller:
+    """The TVC law as flown: gains scheduled on the pre-flight trajectory (model atmosphere, no sounding).
+
+    Both the synthetic truth and every analysis simulation use this, so the analysts know
+    the flight software exactly, as they would in reality.
+    """
+    from .atmosphere import Atmosphere
+    from .trajectory import compute_trajectory
+
+    pre = compute_trajectory(mission, Atmosphere(mission.spec["atmosphere"]["model"]))
+    return build_controller(mission, pre)

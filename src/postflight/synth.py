@@ -23,7 +23,7 @@ import xarray as xr
 
 from .atmosphere import Atmosphere
 from .config import load_yaml, validate
-from .control import build_controller
+from .control import flight_software
 from .dynamics import Modifiers
 from .errors import ConfigError
 from .mission import load_mission
@@ -157,9 +157,8 @@ def synthesize(scenario_path, out_dir, truth_path=None) -> dict:
     sounding = read_sounding(sc["sounding_path"])
     mods, delay, backlash, meso, draws = truth_model(mission, sc)
     atm = Atmosphere(mission.spec["atmosphere"]["model"], sounding)
-    pre = compute_trajectory(mission, atm)  # the flight software was designed on this
     truth_traj = compute_trajectory(mission, atm, thrust_scale=mods.thrust)
-    ctrl = build_controller(mission, pre)
+    ctrl = flight_software(mission)
     t_end = mission.q("trajectory", "end_time")
     setup = SimulationSetup(mission, truth_traj, ctrl, plant_rate=TRUTH_PLANT_RATE, out_rate=TRUTH_PLANT_RATE,
                             t_end=t_end)

@@ -1,0 +1,324 @@
+"""Hypothesis tests: fit each candidate cause to the discrepancy, simulate it, compare every consequence.
+
+Each hypothesis has one parameter on top of the analysts' model (:class:`~postflight.reconstruct.Variant`):
+
+=================  ==================  ===========================================
+name               parameter (unit)    model change
+=================  ==================  ===========================================
+delay              extra_s (s)         extra pure delay in the TVC chain
+modal_shape        ins_slope_factor    first-mode slope at the INS x factor
+modal_frequency    factor              first-mode frequency x factor (whole flight)
+modal_damping      zeta                first-mode structural damping
+backlash           width_deg (degree)  actuator backlash, total width
+aeroelastic_wind   meso_rms (m/s)      meso-scale wind (50-2000 m), ensemble
+=================  ==================  ===========================================
+
+The fit matches the *discrepant* primary observables (4 Hz level on the estimated rate,
+rigid-band level in the late flight; see :mod:`postflight.reconstruct`) in log space, on a
+grid then refined around the best point; every parameter value is an ensemble (the
+structural excitation, sensor noise and, for the wind, the meso-scale phase are unknowable).
+The fitted model is then simulated and *every* feature compared with the flight's:
+
+* a feature carries evidence for the hypothesis only when the hypothesis moves it away from
+  the nominal reconstruction (by more than 2 sigma); otherwise it says nothing about it;
+* it *agrees* when the flight follows (within ``contradiction_sigma``), it *contradicts*
+  when it does not.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from dataclasses import asdict
+
+import numpy as np
+import xarray as xr
+
+from .features import FEATURES, LOG_FEATURES, UNITS
+from .reconstruct import (FLOORS, PRIMARY, AnalysisContext, Variant, add_context_args, discrepancy, envelope_dataset,
+                          features_dataset, summarise)
+
+__all__ = ["HYPOTHESES", "variant_for", "fit_hypothesis", "compare", "register_cli"]
+
+log = logging.getLogger(__name__)
+
+HYPOTHESES = {
+    # name: (parameter, unit, Variant field, scatter key or None, plain-language name)
+    "delay": ("extra_s", "s", "extra_delay", "delay", "extra loop delay"),
+    "modal_shape": ("ins_slope_factor", "1", "slope_factor", "modal_slope", "first-mode slope at the INS"),
+    "modal_frequency": ("factor", "1", "freq_factor", "modal_frequency", "first-mode frequency"),
+    "modal_damping": ("zeta", "1", "zeta1", "modal_damping", "first-mode structural damping"),
+    "backlash": ("width_deg", "degree", "backlash_deg", "backlash", "actuator backlash width"),
+    "aeroelastic_wind": ("meso_rms", "m/s", "meso_rms", None, "meso-scale wind band RMS"),
+}
+_PLAIN = {
+    "a4_est": "4 Hz level on the estimated rate", "a4_lins": "4 Hz level on LINS",
+    "corr_time": "4 Hz envelope correlation time", "ins_lins_ratio": "INS/LINS 4 Hz amplitude ratio",
+    "f1_ratio": "identified first-mode frequency / FEM", "zeta1": "identified first-mode closed-loop damping",
+    "rigid_tvc_tail": "rigid-band TVC level in the late flight", "rigid_att_tail": "rigid-band attitude-error level in the late flight",
+    "rigid_line": "rigid-band spectral line on TVC (limit cycle)", "tvc_ins_gain": "TVC/INS 4 Hz gain",
+    "tvc_ins_phase": "TVC/INS 4 Hz phase",
+}
+
+
+def variant_for(name: str, value: float) -> Variant:
+    """The model variant of hypothesis ``name`` at parameter ``value``."""
+    field_ = HYPOTHESES[name][2]
+    return Variant(**{field_: float(value)})
+
+
+def _display(feature: str, value: float) -> str:
+    """A comparison-space value in plain units."""
+    if not np.isfinite(value):
+        return "n/a"
+    if feature in LOG_FEATURES:
+        v = float(np.exp(value))
+        if feature == "zeta1":
+            return f"{100 * v:.1f} %"
+        return f"{v:.3g} {UNITS[feature]}".replace(" 1", "")
+    return f"{value:.3g} {UNITS[feature]}".replace(" 1", "")
+
+
+def compare(flight: dict, nominal: dict, hyp: dict, *, zc: float, skip=()) -> tuple[list, list, dict]:
+    """Agreements and contradictions of a simulated model with the flight, feature by feature.
+
+    Parameters
+    ----------
+    flight : dict
+        ``{feature: value}`` (comparison space).
+    nominal, hyp : dict
+        Ensemble summaries ``{feature: (mean, std, n)}`` of the nominal and hypothesis models.
+    zc : float
+        Sigma distance of a contradiction.
+    skip : iterable
+        Features not to judge here (the discrepant primary observables, judged by the fit).
+
+    Returns
+    -------
+    agreements, contradictions : list of str
+    table : dict ``{feature: {...}}`` with the numbers behind each judgement.
+    """
+    agree, contra, table = [], [], {}
+    for k in FEATURES:
+        f = flight[k]
+        hm, hs, _ = hyp[k]
+        nm, ns, _ = nominal[k]
+        floor = FLOORS[k]
+        if not (np.isfinite(f) and np.isfinite(hm) and np.isfinite(nm)):
+            table[k] = {"evidence": "none", "reason": "not available"}
+            continue
+        s_move = float(np.sqrt(hs**2 + ns**2 + floor**2))
+        s_fl = float(np.sqrt(hs**2 + floor**2))
+        moved = abs(hm - nm) > 2.0 * s_move
+        z = (f - hm) / s_fl
+        row = {"flight": f, "hypothesis": hm, "hypothesis_std": hs, "nominal": nm, "sigma": s_fl, "z": z,
+               "moves": bool(moved)}
+        if k in skip:
+            row["evidence"] = "fitted"
+        elif not moved:
+            row["evidence"] = "none"
+        elif abs(z) <= zc:
+            row["evidence"] = "agrees"
+            agree.append(f"{_PLAIN[k]}: the hypothesis moves it from {_display(k, nm)} to {_display(k, hm)}; "
+                         f"flight {_display(k, f)} ({z:+.1f} sigma)")
+        else:
+            row["evidence"] = "contradicts"
+            contra.append(f"would make the {_PLAIN[k]} {_display(k, hm)} (nominal {_display(k, nm)}); "
+                          f"flight {_display(k, f)} ({z:+.1f} sigma)")
+        table[k] = row
+    return agree, contra, table
+
+
+def _curves(feats_by_value):
+    """Ensemble means of the primary observables vs parameter value."""
+    return {obs: np.array([summarise(fl)[feat][0] for fl in feats_by_value]) for obs, feat in PRIMARY.items()}
+
+
+def _best(values, curves, targets, observables):
+    """Least-squares best parameter on a grid, with linear interpolation between grid points."""
+    values = np.asarray(values, float)
+    cost = np.zeros(len(values))
+    for o in observables:
+        cost += (curves[o] - targets[o]) ** 2
+    i = int(np.nanargmin(cost))
+    return float(values[i]), cost
+
+
+def _bracket(values, curves, targets, observables):
+    """Smallest parameter interval where the (single) fit observable crosses its target, or None."""
+    if len(observables) != 1:
+        return None
+    g = curves[observables[0]] - targets[observables[0]]
+    for i in range(len(values) - 1):
+        if np.isfinite(g[i]) and np.isfinite(g[i + 1]) and g[i] * g[i + 1] <= 0:
+            return float(values[i]), float(values[i + 1])
+    return None
+
+
+def _per_observable(values, curves, targets, obs):
+    """Parameter where one observable's curve crosses its target (closest point if none)."""
+    v = np.asarray(values, float)
+    g = curves[obs] - targets[obs]
+    order = np.argsort(v)
+    v, g = v[order], g[order]
+    for i in range(len(v) - 1):
+        if np.isfinite(g[i]) and np.isfinite(g[i + 1]) and g[i] * g[i + 1] <= 0 and g[i] != g[i + 1]:
+            return float(v[i] - g[i] * (v[i + 1] - v[i]) / (g[i + 1] - g[i]))
+    return float(v[int(np.nanargmin(np.abs(g)))])
+
+
+def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summary: dict):
+    """Fit, simulate and judge one hypothesis. Returns (result dict, fitted-model features, grid dataset)."""
+    param, unit, _, scatter_key, plain = HYPOTHESES[name]
+    lo, hi = map(float, settings["bounds"])
+    n_members = int(settings["ensemble"])
+    vc = ctx.config["verdict"]
+    fl = ctx.flight_summary()
+    disc = discrepancy(ctx, nominal_summary)
+    discrepant = [o for o, d in disc.items() if d["discrepant"]]
+    fit_obs = discrepant or ["a4"]
+    targets = {o: fl[PRIMARY[o]] for o in PRIMARY}
+    # pass 1: grid
+    grid = np.linspace(lo, hi, int(settings["grid"]))
+    feats1 = ctx.run([variant_for(name, v) for v in grid], n_members)
+    curves1 = _curves(feats1)
+    best, _ = _best(grid, curves1, targets, fit_obs)
+    values = grid.copy()
+    feats_all = list(feats1)
+    curves = curves1
+    # refinement: bisect the bracket where a single fit observable crosses its target (the
+    # response can be a threshold, e.g. a delay destabilising the mode), or zoom around the
+    # least-squares minimum when several observables are fitted together
+    for _ in range(2):
+        bracket = _bracket(values, curves, targets, fit_obs)
+        if bracket is None:
+            b, _ = _best(values, curves, targets, fit_obs)
+            k = int(np.argmin(np.abs(values - b)))
+            a_, b_ = values[max(k - 1, 0)], values[min(k + 1, len(values) - 1)]
+        else:
+            a_, b_ = bracket
+        new = np.linspace(a_, b_, 5)[1:-1]
+        new = new[~np.isin(np.round(new, 12), np.round(values, 12))]
+        if new.size == 0:
+            break
+        feats_new = ctx.run([variant_for(name, v) for v in new], n_members)
+        values = np.concatenate([values, new])
+        feats_all = feats_all + list(feats_new)
+        order = np.argsort(values)
+        values = values[order]
+        feats_all = [feats_all[i] for i in order]
+        curves = _curves(feats_all)
+    bracket = _bracket(values, curves, targets, fit_obs)
+    if bracket is not None:
+        estimate = _per_observable(values, curves, targets, fit_obs[0])
+        _, cost = _best(values, curves, targets, fit_obs)
+    else:
+        estimate, cost = _best(values, curves, targets, fit_obs)
+    per_obs = {o: _per_observable(values, curves, targets, o) for o in PRIMARY}
+    # interval: parameter values whose fit-observable misfit is within the flight uncertainty
+    sig = np.hypot(nominal_summary[PRIMARY[fit_obs[0]]][1], FLOORS[PRIMARY[fit_obs[0]]])
+    inside = values[cost <= max(cost.min(), 0) + len(fit_obs) * sig**2]
+    interval = [float(inside.min()), float(inside.max())] if inside.size else [estimate, estimate]
+    # the fitted model, with the modal identification
+    fitted = ctx.run([variant_for(name, estimate)], n_members, identify=True)[0]
+    hyp = summarise(fitted)
+    misfit = {o: float(hyp[PRIMARY[o]][0] - targets[o]) for o in PRIMARY}
+    tol = vc["reproduce_tolerance"]
+    reproduced = [o for o in discrepant if abs(misfit[o]) <= tol]
+    reproduces = bool(discrepant) and len(reproduced) == len(discrepant)
+    skip = {PRIMARY[o] for o in discrepant}
+    agreements, contradictions, table = compare(fl, nominal_summary, hyp, zc=vc["contradiction_sigma"], skip=skip)
+    notes = []
+    at_bound = estimate in (lo, hi)
+    if discrepant and not reproduces:
+        miss = ", ".join(f"{o} off by a factor {np.exp(abs(misfit[o])):.2f}" for o in discrepant if o not in reproduced)
+        if at_bound:
+            notes.append(f"cannot reach the discrepancy within the bounds [{lo:g}, {hi:g}] {unit}: {miss}")
+        else:
+            notes.append(f"best fit does not reproduce the discrepancy: {miss}")
+    inside_scatter, scatter_txt = _inside_scatter(ctx, name, estimate)
+    status = "retained" if (reproduces and not contradictions) else "discarded"
+    result = {
+        "hypothesis": name, "description": plain, "parameter": param, "unit": unit,
+        "estimate": estimate, "interval": interval, "bounds": [lo, hi],
+        "inside_foreseen_scatter": inside_scatter, "foreseen_scatter": scatter_txt,
+        "reproduces_discrepancy": reproduces, "reproduced_observables": reproduced,
+        "discrepant_observables": discrepant, "misfit_log": misfit, "per_observable_fit": per_obs,
+        "agreements": agreements, "contradictions": contradictions, "notes": notes, "status": status,
+        "simulations": int(len(values) * n_members + n_members), "ensemble": n_members,
+        "features": {k: list(v) for k, v in hyp.items()}, "evidence": table,
+        "grid": {"values": values.tolist(), **{o: curves[o].tolist() for o in curves}},
+    }
+    return result, fitted, feats_all
+
+
+def _inside_scatter(ctx, name, value):
+    """Whether a fitted value lies inside the mission's foreseen scatter, and the scatter in words."""
+    sc = ctx.mission.spec["scatter"]
+    if name == "delay":
+        b = sc["delay"]["value"]
+        return bool(value <= b), f"0-{b:g} s"
+    if name == "modal_shape":
+        b = sc["modal_slope"]["value"]
+        return bool(abs(value - 1) <= b), f"{1 - b:g}-{1 + b:g}"
+    if name == "modal_frequency":
+        b = sc["modal_frequency"]["value"]
+        return bool(abs(value - 1) <= b), f"{1 - b:g}-{1 + b:g}"
+    if name == "modal_damping":
+        a, b = sc["modal_damping"]["value"]
+        return bool(a <= value <= b), f"{a:g}-{b:g}"
+    if name == "backlash":
+        a, b = sc["backlash"]["value"]
+        return bool(a <= value <= b), f"{a:g}-{b:g} deg"
+    rng = ctx.mission.spec["wind"]["meso_rms"]
+    return bool(0.0 <= value <= 1.6), "1.1-1.6 m/s measured on 1-s radiosondes (issue 2); model value " + str(rng["value"])
+
+
+def _write(ctx, name, result, fitted, out_nc, summary_json, nominal_feats):
+    from .provenance import write_dataset, write_json
+
+    env = envelope_dataset(ctx.flight, {"hypothesis": fitted})
+    ft = features_dataset({"hypothesis": summarise(fitted)}, ctx.flight_summary())
+    g = result["grid"]
+    grid = xr.Dataset({f"grid_{o}": (("grid",), g[o], {"units": "1", "long_name": f"ensemble mean log {PRIMARY[o]}"})
+                       for o in PRIMARY},
+                      coords={"grid": ("grid", g["values"], {"units": result["unit"] if result["unit"] != "m/s" else "m s-1",
+                                                              "long_name": f"{result['parameter']} values simulated"})})
+    ds = xr.merge([env, ft, grid])
+    ds.attrs["result"] = json.dumps({k: v for k, v in result.items() if k not in ("evidence", "grid", "features")},
+                                    sort_keys=True, default=float)
+    inputs = [ctx.mission_path, ctx.level1_path, ctx.trajectory_path, ctx.sounding_path]
+    write_dataset(ds, out_nc, title=f"{ctx.mission.name} hypothesis {name}", source="postflight hypothesis",
+                  config=ctx.config, inputs=inputs)
+    write_json(result, summary_json)
+
+
+def _nominal_summary(reconstruction_nc) -> dict:
+    with xr.open_dataset(reconstruction_nc) as ds:
+        out = {}
+        for k in FEATURES:
+            out[k] = (float(ds[f"{k}_mean"].sel(model="nominal")), float(ds[f"{k}_std"].sel(model="nominal")), 0)
+    return out
+
+
+def _cmd_hypothesis(a) -> int:
+    from .errors import ConfigError
+
+    if a.name not in HYPOTHESES:
+        raise ConfigError(f"hypothesis {a.name!r}: expected one of {', '.join(HYPOTHESES)}")
+    ctx = AnalysisContext(a.mission, a.level1, a.trajectory, a.sounding, a.modes, a.config)
+    nominal = _nominal_summary(a.reconstruction)
+    result, fitted, _ = fit_hypothesis(ctx, a.name, ctx.config["hypotheses"][a.name], nominal)
+    _write(ctx, a.name, result, fitted, a.out, a.summary, None)
+    return 0
+
+
+def register_cli(subparsers) -> None:
+    """Add ``postflight hypothesis``."""
+    p = subparsers.add_parser("hypothesis", help="fit, simulate and judge one hypothesis")
+    p.add_argument("name", help="one of: " + ", ".join(HYPOTHESES))
+    add_context_args(p)
+    p.add_argument("--reconstruction", required=True, help="reconstruction.nc (nominal ensemble)")
+    p.add_argument("--out", required=True, help="hypotheses/{name}.nc")
+    p.add_argument("--summary", required=True, help="hypotheses/{name}.json")
+    p.set_defaults(func=_cmd_hypothesis)

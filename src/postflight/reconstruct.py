@@ -1,0 +1,301 @@
+"""Nominal reconstruction: the analysts' model of the flight, its ensemble, and the discrepancy with the flight.
+
+The analysts' model is the pre-flight mission model with the post-flight updates the data
+allow: the trajectory re-fitted to the navigation (``trajectory.nc``), the atmosphere and
+quasi-static wind of the sounding handed over with the telemetry, and (when
+``analysis.update_modal_frequency``) the identified first-mode frequency.  The unknowable
+stochastic inputs (broadband structural excitation, sensor noise) make it an ensemble.
+
+:class:`AnalysisContext` is shared by the reconstruction, the hypothesis fits and the verdict:
+it holds the flight's features and runs batches of model variants through the simulator.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .config import load_config
+from .control import flight_software
+from .dynamics import Modifiers
+from .features import FEATURES, LOG_FEATURES, UNITS, compute_features, flight_view, simulation_views
+from .level1 import read_level1
+from .mission import load_mission
+from .simulate import Case, SimulationSetup, simulate
+from .sounding import read_sounding
+
+__all__ = ["Variant", "AnalysisContext", "summarise", "reconstruct", "register_cli", "PRIMARY", "FLOORS"]
+
+log = logging.getLogger(__name__)
+
+# The observables the discrepancy is stated in (log amplitudes).
+PRIMARY = {"a4": "a4_est", "rigid": "rigid_tvc_tail"}
+# Estimator / model-error floors of the feature uncertainties (log for LOG_FEATURES).
+FLOORS = {"a4_est": 0.12, "a4_lins": 0.12, "corr_time": 0.25, "ins_lins_ratio": 0.1, "f1_ratio": 0.01,
+          "zeta1": 0.2, "rigid_tvc_tail": 0.15, "rigid_att_tail": 0.15, "rigid_line": 0.3,
+          "tvc_ins_gain": 0.1, "tvc_ins_phase": 10.0}
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One model variant (hypothesis parameters on top of the analysts' model).
+
+    Parameters
+    ----------
+    extra_delay : float, s
+    slope_factor : float, 1
+        First-mode slope at the INS relative to the FEM.
+    freq_factor : float, 1
+        First-mode frequency relative to the FEM.
+    zeta1 : float or None, 1
+        First-mode structural damping (None: FEM value).
+    backlash_deg : float, degree
+    meso_rms : float, m/s
+        Meso-scale band RMS of the wind (0: sounding only).
+    """
+
+    extra_delay: float = 0.0
+    slope_factor: float = 1.0
+    freq_factor: float = 1.0
+    zeta1: float | None = None
+    backlash_deg: float = 0.0
+    meso_rms: float = 0.0
+
+    def merged(self, other: "Variant") -> "Variant":
+        """Combine two variants (each field taken from whichever differs from the default)."""
+        d0 = Variant()
+        kw = {}
+        for f in self.__dataclass_fields__:
+            a, b = getattr(self, f), getattr(other, f)
+            kw[f] = b if b != getattr(d0, f) else a
+        return Variant(**kw)
+
+
+def _stat(vals: np.ndarray, name: str):
+    """Plane-combined feature value per case: mean over planes (in log for log features)."""
+    v = np.asarray(vals, float)
+    if name in LOG_FEATURES:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            v = np.log(np.where(v > 0, v, np.nan))
+    ok = np.isfinite(v)
+    return float(v[ok].mean()) if ok.any() else np.nan
+
+
+def summarise(feature_list: list[dict]) -> dict:
+    """Ensemble summary ``{feature: (mean, std, n)}`` in comparison space (log for log features)."""
+    out = {}
+    for k in FEATURES:
+        x = np.array([_stat(f[k], k) for f in feature_list])
+        x = x[np.isfinite(x)]
+        if x.size == 0:
+            out[k] = (np.nan, np.nan, 0)
+        else:
+            out[k] = (float(x.mean()), float(x.std(ddof=1)) if x.size > 1 else 0.0, int(x.size))
+    return out
+
+
+@dataclass
+class AnalysisContext:
+    """Everything the analysis knows: mission, flight data, trajectory, sounding, identified modes."""
+
+    mission_path: str
+    level1_path: str
+    trajectory_path: str
+    sounding_path: str
+    modes_path: str | None
+    config_path: str = "config/config.yaml"
+    _flight: dict | None = field(default=None, repr=False)
+
+    def __post_init__(self):
+        self.config = load_config(self.config_path)
+        self.mission = load_mission(self.mission_path)
+        with xr.open_dataset(self.trajectory_path) as tr:
+            self.trajectory = tr.load()
+        self.sounding = read_sounding(self.sounding_path)
+        self.controller = flight_software(self.mission)
+        sim = self.config["simulation"]
+        self.setup = SimulationSetup(self.mission, self.trajectory, self.controller, plant_rate=sim["plant_rate"],
+                                     out_rate=sim["out_rate"], t_end=self.mission.q("trajectory", "end_time"))
+        self.seed = int(sim["seed"])
+        a = self.config["analysis"]
+        self.halfwidth = a["band_halfwidth"]
+        self.rigid_band = tuple(a["rigid_band"])
+        self.f1_ratio_identified = self._identified_ratio()
+        self.base_freq = self.f1_ratio_identified if (a["update_modal_frequency"] and np.isfinite(self.f1_ratio_identified)) else 1.0
+        from .synth import wind_input
+
+        self._wind_input = wind_input
+        self.sounding_wind = wind_input(self.mission, self.trajectory, self.sounding, self.setup)
+
+    # ---------------------------------------------------------------- frequency tracks
+    def f1_fem(self, t):
+        """FEM first-mode frequency (Hz) at ``t`` (s)."""
+        return self.mission.modal_frequency(np.asarray(t, float))[..., 0]
+
+    def _identified_ratio(self) -> float:
+        if not self.modes_path or not Path(self.modes_path).is_file():
+            return np.nan
+        with xr.open_dataset(self.modes_path) as md:
+            if "frequency_ratio" not in md:
+                return np.nan
+            r = md.frequency_ratio.sel(mode=1).values if "mode" in md.frequency_ratio.dims else md.frequency_ratio.values
+        r = np.asarray(r, float).ravel()
+        r = r[np.isfinite(r)]
+        return float(np.median(r)) if r.size else np.nan
+
+    def f1_flight(self, t):
+        """The flight's first-mode track: FEM times the identified ratio (FEM if none identified)."""
+        k = self.f1_ratio_identified if np.isfinite(self.f1_ratio_identified) else 1.0
+        return k * self.f1_fem(t)
+
+    # ---------------------------------------------------------------- flight
+    @property
+    def flight(self) -> dict:
+        """Feature values of the flight (per plane)."""
+        if self._flight is None:
+            view = flight_view(read_level1(self.level1_path))
+            self._flight = compute_features(view, self.f1_flight, self.f1_fem, halfwidth=self.halfwidth,
+                                            rigid_band=self.rigid_band, fem_shape=None)
+            self._flight["gaps"] = view["gaps"]
+        return self._flight
+
+    def flight_summary(self) -> dict:
+        """Flight features in comparison space ``{feature: value}``."""
+        return {k: float(_stat(self.flight[k], k)) for k in FEATURES}
+
+    # ---------------------------------------------------------------- simulations
+    def cases(self, variants: list[Variant], member_seeds: list[int]) -> list[Case]:
+        """Simulator cases: every variant for every ensemble member (common random numbers)."""
+        out = []
+        winds = {}
+        base_z = self.mission.modal_damping()
+        for v in variants:
+            for s in member_seeds:
+                key = (v.meso_rms, s)
+                if key not in winds:
+                    if v.meso_rms > 0:
+                        rng = np.random.default_rng([self.seed, 101, s])
+                        winds[key] = self._wind_input(self.mission, self.trajectory, self.sounding, self.setup,
+                                                      meso_rms=v.meso_rms, rng=rng)
+                    else:
+                        winds[key] = self.sounding_wind
+                zeta = None if v.zeta1 is None else (v.zeta1, base_z[1], base_z[2])
+                mods = Modifiers(freq=(self.base_freq * v.freq_factor, 1.0, 1.0), slope_ins=(v.slope_factor, 1.0, 1.0),
+                                 zeta=zeta)
+                out.append(Case(modifiers=mods, extra_delay=v.extra_delay, backlash=np.deg2rad(v.backlash_deg),
+                                wind=winds[key], seed=int(self.seed * 1000 + s)))
+        return out
+
+    def run(self, variants: list[Variant], n_members: int, *, identify=False, keep_dataset=False):
+        """Simulate ``variants`` x ``n_members`` and return per-variant feature lists (and the dataset)."""
+        members = list(range(n_members))
+        cases = self.cases(variants, members)
+        ds = simulate(self.setup, cases)
+        views = simulation_views(ds)
+        feats = []
+        for i, v in enumerate(variants):
+            track = lambda t, v=v: self.base_freq * v.freq_factor * self.f1_fem(t)  # noqa: E731
+            fl = [compute_features(views[i * n_members + j], track, self.f1_fem, halfwidth=self.halfwidth,
+                                   rigid_band=self.rigid_band, identify=identify) for j in range(n_members)]
+            feats.append(fl)
+        return (feats, ds) if keep_dataset else feats
+
+
+def envelope_dataset(flight: dict, groups: dict[str, list[dict]]) -> xr.Dataset:
+    """4 Hz envelopes (deg/s, 1 Hz) of the flight and of simulated ensembles (median, 5-95 %)."""
+    t = flight["t_env"]
+    data = {"flight_envelope": (("plane", "time"), flight["envelope_est"],
+                                {"units": "degree/s", "long_name": "flight first-mode envelope, estimated rate"})}
+    for name, fl in groups.items():
+        e = np.stack([f["envelope_est"][:, : len(t)] for f in fl])
+        for q, lab in ((50, "median"), (5, "p05"), (95, "p95")):
+            data[f"{name}_envelope_{lab}"] = (("plane", "time"), np.percentile(e, q, axis=0),
+                                              {"units": "degree/s", "long_name": f"{name} ensemble envelope ({lab})"})
+    return xr.Dataset(data, coords={"time": ("time", t, {"units": "s", "long_name": "time from lift-off"}),
+                                    "plane": ("plane", ["pitch", "yaw"], {"units": "1", "long_name": "plane"})})
+
+
+def features_dataset(summary_by_name: dict, flight: dict) -> xr.Dataset:
+    """Feature table (comparison space) of the flight and named ensembles."""
+    names = list(summary_by_name)
+    data = {}
+    for k in FEATURES:
+        space = "log of " if k in LOG_FEATURES else ""
+        data[f"{k}_mean"] = (("model",), [summary_by_name[n][k][0] for n in names],
+                             {"units": "1" if space else UNITS[k], "long_name": f"ensemble mean of {space}{k}"})
+        data[f"{k}_std"] = (("model",), [summary_by_name[n][k][1] for n in names],
+                            {"units": "1" if space else UNITS[k], "long_name": f"ensemble std of {space}{k}"})
+        data[f"{k}_flight"] = ((), flight[k], {"units": "1" if space else UNITS[k], "long_name": f"flight {space}{k}"})
+    return xr.Dataset(data, coords={"model": ("model", names, {"units": "1", "long_name": "model"})})
+
+
+def discrepancy(ctx: AnalysisContext, nominal: dict) -> dict:
+    """Which primary observables the nominal reconstruction fails to reproduce, and by how much."""
+    fl = ctx.flight_summary()
+    tol = ctx.config["verdict"]["explained_tolerance"]
+    zc = ctx.config["verdict"]["contradiction_sigma"]
+    out = {}
+    for obs, feat in PRIMARY.items():
+        mu, sd, _ = nominal[feat]
+        d = fl[feat] - mu
+        sigma = float(np.hypot(sd, FLOORS[feat]))
+        out[obs] = {"feature": feat, "flight_log": fl[feat], "nominal_log": mu, "nominal_std": sd,
+                    "log_ratio": d, "discrepant": bool(abs(d) > tol and abs(d) > zc * sigma)}
+    return out
+
+
+def reconstruct(ctx: AnalysisContext, out_nc, summary_json, n_members=8):
+    """Run the nominal ensemble, write ``reconstruction.nc`` and the discrepancy summary."""
+    from .provenance import write_dataset, write_json
+
+    feats = ctx.run([Variant()], n_members, identify=True)[0]
+    nom = summarise(feats)
+    disc = discrepancy(ctx, nom)
+    fl = ctx.flight_summary()
+    env = envelope_dataset(ctx.flight, {"nominal": feats})
+    ft = features_dataset({"nominal": nom}, fl)
+    ds = xr.merge([env, ft])
+    ds.attrs["discrepancy"] = json.dumps(disc, sort_keys=True)
+    inputs = [ctx.mission_path, ctx.level1_path, ctx.trajectory_path, ctx.sounding_path]
+    write_dataset(ds, out_nc, title=f"{ctx.mission.name} nominal reconstruction vs flight",
+                  source="postflight reconstruct", config=ctx.config, inputs=inputs)
+    summary = {"mission": ctx.mission.name, "members": n_members, "discrepancy": disc,
+               "flight": fl, "nominal": {k: list(v) for k, v in nom.items()},
+               "identified_f1_ratio": ctx.f1_ratio_identified, "frames_bridged": int(ctx.flight["gaps"]),
+               "a4_flight_deg_s": float(np.exp(fl["a4_est"])), "a4_nominal_deg_s": float(np.exp(nom["a4_est"][0]))}
+    write_json(summary, summary_json)
+    return summary
+
+
+def _ctx_from_args(a) -> AnalysisContext:
+    return AnalysisContext(a.mission, a.level1, a.trajectory, a.sounding, a.modes, a.config)
+
+
+def add_context_args(p):
+    """The inputs every analysis-by-simulation stage reads."""
+    p.add_argument("mission", help="mission YAML")
+    p.add_argument("--level1", required=True, help="level-1 NetCDF")
+    p.add_argument("--trajectory", required=True, help="post-flight trajectory NetCDF")
+    p.add_argument("--sounding", required=True, help="sounding handed over with the telemetry")
+    p.add_argument("--modes", default=None, help="identified modes NetCDF (modes.nc)")
+    p.add_argument("--config", default="config/config.yaml", help="workflow configuration")
+
+
+def _cmd_reconstruct(a) -> int:
+    ctx = _ctx_from_args(a)
+    reconstruct(ctx, a.out, a.summary)
+    return 0
+
+
+def register_cli(subparsers) -> None:
+    """Add ``postflight reconstruct``."""
+    p = subparsers.add_parser("reconstruct", help="nominal reconstruction ensemble and discrepancy with the flight")
+    add_context_args(p)
+    p.add_argument("--out", required=True, help="reconstruction.nc")
+    p.add_argument("--summary", required=True, help="discrepancy.json")
+    p.set_defaults(func=_cmd_reconstruct)

@@ -1,0 +1,207 @@
+"""The verdict: name the cause (or say there is nothing to explain, or that it is unexplained), extend the model, measure the gain.
+
+Rules (documented in docs/verdict.md):
+
+* nothing to explain when no primary observable of the flight departs from the nominal
+  reconstruction ensemble (``discrepancy.explained``), then ``cause == []``;
+* a hypothesis is *retained* when its fitted model reproduces every discrepant observable and
+  none of the features it moves contradicts the flight; lying outside the foreseen scatter is
+  reported, not a reason to discard;
+* when no single hypothesis is retained, pairs of hypotheses without contradictions that each
+  reproduce part of the discrepancy are simulated jointly, each at its fit to the observables
+  the other leaves unexplained; a pair is retained on the same rule;
+* the extended model is the nominal model plus the retained cause(s) at their fitted values
+  (an ensemble); the gain is measured on the 4 Hz envelope of the estimated rate over the
+  flight (mean absolute log error against the flight, nominal vs extended) and on the
+  fraction of the flight's envelope inside the ensemble's 5-95 % band.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import logging
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .features import FEATURES, WINDOW
+from .hypotheses import HYPOTHESES, compare, variant_for
+from .reconstruct import PRIMARY, AnalysisContext, Variant, add_context_args, discrepancy, envelope_dataset, summarise
+
+__all__ = ["decide", "gain", "run_verdict", "register_cli"]
+
+log = logging.getLogger(__name__)
+
+
+def _load(paths):
+    out = {}
+    for p in paths:
+        r = json.loads(Path(p).read_text())
+        out[r["hypothesis"]] = r
+    missing = set(HYPOTHESES) - set(out)
+    if missing:
+        from .errors import ConfigError
+
+        raise ConfigError(f"verdict: missing hypothesis results for {', '.join(sorted(missing))}")
+    return out
+
+
+def gain(flight: dict, feats_nominal: list[dict], feats_extended: list[dict]) -> dict:
+    """Envelope metric of the nominal and extended models against the flight (docs/verdict.md)."""
+    t = flight["t_env"]
+    sel = (t >= WINDOW[0]) & (t <= WINDOW[1])
+    fe = np.log(np.maximum(flight["envelope_est"][:, sel], 1e-6))
+
+    def metric(fl):
+        e = np.stack([f["envelope_est"][:, : len(t)][:, sel] for f in fl])
+        med = np.log(np.maximum(np.median(e, axis=0), 1e-6))
+        lo, hi = np.percentile(e, 5, axis=0), np.percentile(e, 95, axis=0)
+        inside = float(np.mean((np.exp(fe) >= lo) & (np.exp(fe) <= hi)))
+        return float(np.mean(np.abs(med - fe))), inside
+
+    nom, nom_in = metric(feats_nominal)
+    ext, ext_in = metric(feats_extended)
+    return {"metric": "mean |log(model median envelope / flight envelope)| of the 4 Hz band on the estimated rate, "
+                      f"{WINDOW[0]:g}-{WINDOW[1]:g} s, both planes",
+            "nominal": nom, "extended": ext, "improvement": (nom - ext) / nom if nom > 0 else 0.0,
+            "coverage_nominal": nom_in, "coverage_extended": ext_in}
+
+
+def decide(ctx: AnalysisContext, results: dict, nominal: dict, disc: dict, n_members: int):
+    """Apply the verdict rules; returns (cause list, joint results, extended Variant or None)."""
+    discrepant = [o for o, d in disc.items() if d["discrepant"]]
+    if not discrepant:
+        return [], [], None
+    retained = [h for h, r in results.items() if r["status"] == "retained"]
+    joint = []
+    if retained:
+        v = Variant()
+        for h in retained:
+            v = v.merged(variant_for(h, results[h]["estimate"]))
+        return sorted(retained), joint, (v if len(retained) == 1 else None)
+    # pairs: no contradictions, each reproduces part, together all
+    fl = ctx.flight_summary()
+    zc = ctx.config["verdict"]["contradiction_sigma"]
+    tol = ctx.config["verdict"]["reproduce_tolerance"]
+    cands = [h for h, r in results.items() if not r["contradictions"]]
+    for a, b in itertools.combinations(sorted(cands), 2):
+        ra, rb = results[a], results[b]
+        moved_a = {o for o in discrepant if _moves(ra, o)}
+        moved_b = {o for o in discrepant if _moves(rb, o)}
+        if not (moved_a | moved_b) >= set(discrepant) or not moved_a or not moved_b or moved_a == moved_b:
+            continue
+        # each fitted to the observables it alone moves (or to its best one)
+        oa = sorted(moved_a - moved_b) or sorted(moved_a)
+        ob = sorted(moved_b - moved_a) or sorted(moved_b)
+        va = variant_for(a, ra["per_observable_fit"][oa[0]])
+        vb = variant_for(b, rb["per_observable_fit"][ob[0]])
+        v = va.merged(vb)
+        feats = ctx.run([v], n_members, identify=True)[0]
+        hyp = summarise(feats)
+        misfit = {o: float(hyp[PRIMARY[o]][0] - fl[PRIMARY[o]]) for o in discrepant}
+        reproduces = all(abs(m) <= tol for m in misfit.values())
+        agree, contra, _ = compare(fl, nominal, hyp, zc=zc, skip={PRIMARY[o] for o in discrepant})
+        entry = {"hypotheses": [a, b], "values": {a: va.__getattribute__(HYPOTHESES[a][2]),
+                                                   b: vb.__getattribute__(HYPOTHESES[b][2])},
+                 "misfit_log": misfit, "reproduces_discrepancy": reproduces, "contradictions": contra,
+                 "agreements": agree, "status": "retained" if reproduces and not contra else "discarded"}
+        joint.append(entry)
+        if entry["status"] == "retained":
+            return [a, b], joint, v
+    return [], joint, None
+
+
+def _moves(result, obs) -> bool:
+    """Whether a hypothesis's grid moves a primary observable substantially (factor > 1.5)."""
+    g = np.asarray(result["grid"][obs], float)
+    g = g[np.isfinite(g)]
+    return bool(g.size and (g.max() - g.min()) > np.log(1.5))
+
+
+def run_verdict(ctx: AnalysisContext, hypothesis_paths, out_json, out_nc, extended_nc, n_members=8):
+    """Write verdict.json/.nc and the extended-model simulation."""
+    from .provenance import write_dataset, write_json
+
+    results = _load(hypothesis_paths)
+    nominal_feats = ctx.run([Variant()], n_members, identify=False)[0]
+    nominal = summarise(nominal_feats)
+    disc = discrepancy(ctx, nominal)
+    cause, joint, ext_variant = decide(ctx, results, nominal, disc, n_members)
+    if cause and ext_variant is None:  # several alternatives retained: extend with the best reproducing one
+        best = min(cause, key=lambda h: sum(abs(x) for x in results[h]["misfit_log"].values()))
+        ext_variant = variant_for(best, results[best]["estimate"])
+    explained = not any(d["discrepant"] for d in disc.values())
+    if ext_variant is not None:
+        ext_feats = ctx.run([ext_variant], n_members, identify=False)[0]
+    else:
+        ext_feats = nominal_feats
+    g = gain(ctx.flight, nominal_feats, ext_feats)
+    fl = ctx.flight_summary()
+    a4 = disc["a4"]
+    extended = {}
+    if ext_variant is not None:
+        for h in (cause or []):
+            field_ = HYPOTHESES[h][2]
+            extended[h] = {HYPOTHESES[h][0]: float(getattr(ext_variant, field_))}
+    verdict = {
+        "mission": ctx.mission.name,
+        "discrepancy": {
+            "explained": explained, "band_hz": [float(np.round(ctx.f1_flight(30.0) - ctx.halfwidth, 2)),
+                                                float(np.round(ctx.f1_flight(30.0) + ctx.halfwidth, 2))],
+            "flight_peak_deg_s": float(np.exp(fl["a4_est"])), "nominal_peak_deg_s": float(np.exp(a4["nominal_log"])),
+            "ratio": float(np.exp(a4["log_ratio"])),
+            "observables": disc,
+        },
+        "hypotheses": {h: {k: r[k] for k in ("status", "parameter", "unit", "estimate", "interval", "inside_foreseen_scatter",
+                                            "foreseen_scatter", "reproduces_discrepancy", "contradictions", "agreements",
+                                            "notes", "simulations")}
+                       for h, r in results.items()},
+        "joint": joint,
+        "cause": cause,
+        "extended_model": {"hypotheses": extended},
+        "gain": g,
+        "evidence_matrix": {h: {k: r["evidence"][k]["evidence"] for k in FEATURES} for h, r in results.items()},
+    }
+    if explained:
+        verdict["summary"] = "nothing to explain: the nominal reconstruction agrees with the flight within its uncertainty"
+    elif cause:
+        verdict["summary"] = f"cause: {' + '.join(cause)}"
+    else:
+        verdict["summary"] = "unexplained by the listed causes"
+    write_json(verdict, out_json)
+    inputs = [ctx.mission_path, ctx.level1_path, ctx.trajectory_path, ctx.sounding_path] + list(hypothesis_paths)
+    env = envelope_dataset(ctx.flight, {"nominal": nominal_feats, "extended": ext_feats})
+    env.attrs["verdict"] = json.dumps({k: verdict[k] for k in ("cause", "summary")})
+    write_dataset(env, extended_nc, title=f"{ctx.mission.name} flight vs nominal vs extended model",
+                  source="postflight verdict", config=ctx.config, inputs=inputs)
+    status = xr.Dataset(
+        {"retained": (("hypothesis",), [int(results[h]["status"] == "retained") for h in HYPOTHESES],
+                      {"units": "1", "long_name": "hypothesis retained (1) or discarded (0)"}),
+         "estimate": (("hypothesis",), [results[h]["estimate"] for h in HYPOTHESES],
+                      {"units": "1", "long_name": "fitted parameter (unit per hypothesis, see verdict.json)"}),
+         "gain_improvement": ((), g["improvement"], {"units": "1", "long_name": "relative reduction of the envelope error"})},
+        coords={"hypothesis": ("hypothesis", list(HYPOTHESES), {"units": "1", "long_name": "hypothesis"})},
+        attrs={"cause": json.dumps(cause), "summary": verdict["summary"]})
+    write_dataset(status, out_nc, title=f"{ctx.mission.name} verdict", source="postflight verdict",
+                  config=ctx.config, inputs=inputs)
+    return verdict
+
+
+def _cmd_verdict(a) -> int:
+    ctx = AnalysisContext(a.mission, a.level1, a.trajectory, a.sounding, a.modes, a.config)
+    run_verdict(ctx, a.hypotheses, a.out, a.netcdf, a.extended)
+    return 0
+
+
+def register_cli(subparsers) -> None:
+    """Add ``postflight verdict``."""
+    p = subparsers.add_parser("verdict", help="name the cause, extend the model and measure the gain")
+    add_context_args(p)
+    p.add_argument("--reconstruction", default=None, help="reconstruction.nc (for provenance)")
+    p.add_argument("--hypotheses", nargs="+", required=True, help="the six hypotheses/{name}.json")
+    p.add_argument("--out", required=True, help="verdict.json")
+    p.add_argument("--netcdf", required=True, help="verdict.nc")
+    p.add_argument("--extended", required=True, help="extended.nc")
+    p.set_defaults(func=_cmd_verdict)
