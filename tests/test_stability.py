@@ -117,6 +117,8 @@ def test_vv01_design_requirements(vv01):
     # the first mode is phase-stabilised and damped by the loop at nominal and +-10 % frequency
     assert np.all(ds.mode1_added_damping_scatter > 0.0)
     assert np.all((ds.mode1_added_damping > 0.01) & (ds.mode1_added_damping < 0.03))
+    # upper modes gain-stabilised: their own loop contribution stays below the rigid 4.5 dB floor
+    assert np.all(ds.mode_peak_gain_db < -4.5)
 
 
 def test_vv01_backlash_limit_cycles(vv01):

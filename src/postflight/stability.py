@@ -328,6 +328,29 @@ def rigid_pole(L, f_design, zeta_design, f_max):
     return float(f[i]), float(z[i])
 
 
+def _modal_peak(ctrl, row, k, L, kw):
+    """Peak gain (dB) of mode ``k``'s own contribution to the loop, and its aliased frequency (Hz).
+
+    ``gm_mode{k}_db`` reads max|L| around the aliased frequency; when a mode aliases into the
+    rigid band (VV01 mode 3 near 70 s: 25.1 Hz -> 0.14 Hz) that window holds the rigid loop's
+    gain, not the mode's.  Here the loop without mode k (zero TVC forcing and INS slope) is
+    subtracted first.
+    """
+    from .control import open_loop
+
+    dt = L.dt
+    wny = np.pi / dt
+    wk = float(row[INDEX[f"w{k}"]]) % (2 * wny)
+    wa = 2 * wny - wk if wk > wny else wk
+    r0 = np.array(row, float)
+    r0[INDEX[f"tvc_gf{k}"]] = 0.0
+    r0[INDEX[f"slope_ins{k}"]] = 0.0
+    L0, _, _ = open_loop(ctrl, r0, **kw)
+    ww = np.linspace(max(0.8 * wa, 1e-3), min(1.2 * wa, 0.999 * wny), 600)
+    d = np.abs(_freq_resp(L, ww) - _freq_resp(L0, ww))
+    return float(20 * np.log10(d.max())), wa / (2 * np.pi)
+
+
 ANALYSIS_TIMES = (10.0, 20.0, 30.0, 40.0, 55.0, 70.0, 90.0)
 REFERENCE_BACKLASH_DEG = 0.1
 _MARGINS = {
@@ -405,6 +428,8 @@ def stability_analysis(mission, traj, times=None, *, controller=None, backlash_w
     scat = np.full((nt, len(freq_scatter)), np.nan)
     gain = np.full((nt, len(fn)), np.nan)
     phase = np.full((nt, len(fn)), np.nan)
+    peak = np.full((nt, 2), np.nan)
+    alias = np.full((nt, 2), np.nan)
     ncyc = 4
     cyc_f = np.full((nt, ncyc), np.nan)
     cyc_a = np.full((nt, ncyc), np.nan)
@@ -430,6 +455,8 @@ def stability_analysis(mission, traj, times=None, *, controller=None, backlash_w
             rs = rows_scatter[j][i]
             Ls, _, _ = open_loop(ctrl, rs, **kw)
             scat[i, j] = mode_pole(Ls, rs)[2]
+        for j, k in enumerate((2, 3)):
+            peak[i, j], alias[i, j] = _modal_peak(ctrl, row, k, L, kw)
         g, p = nichols_data(L, 2 * np.pi * fn)
         p = p - 360.0 * np.ceil(p[0] / 360.0)  # low-frequency phase in (-360, 0]
         gain[i], phase[i] = g, p
@@ -452,6 +479,9 @@ def stability_analysis(mission, traj, times=None, *, controller=None, backlash_w
         "mode1_added_damping": v("time", extra["mode1_added_damping"], "1", "first-mode damping added by the loop"),
         "mode1_added_damping_scatter": v(("time", "freq_scatter"), scat, "1",
                                          "first-mode damping added by the loop vs first-mode frequency multiplier"),
+        "mode_peak_gain_db": v(("time", "upper_mode"), peak, "dB",
+                               "peak gain of the mode's own contribution to L around its aliased frequency"),
+        "mode_aliased_frequency": v(("time", "upper_mode"), alias, "Hz", "frequency at which the sampled loop sees the mode"),
         "spectral_radius": v("time", extra["spectral_radius"], "1", "largest closed-loop pole modulus (< 1: stable)"),
         "nichols_gain_db": v(("time", "frequency"), gain, "dB", "open-loop gain"),
         "nichols_phase_deg": v(("time", "frequency"), phase, "degree", "open-loop phase (unwrapped)"),
@@ -469,6 +499,7 @@ def stability_analysis(mission, traj, times=None, *, controller=None, backlash_w
                          {"units": "1", "long_name": "first-mode frequency multiplier"}),
         "amplitude": ("amplitude", np.rad2deg(locus.amplitudes), {"units": "degree",
                                                                   "long_name": "backlash input amplitude"}),
+        "upper_mode": ("upper_mode", np.array([2, 3]), {"units": "1", "long_name": "bending mode"}),
         "cycle": ("cycle", np.arange(ncyc), {"units": "1", "long_name": "limit-cycle index"}),
     })
     ds.attrs.update({"mission": mission.name, "backlash_width_deg": float(np.rad2deg(backlash_width)),
@@ -561,9 +592,10 @@ def plot_margins(ds, path):
     t = ds.time.values
     fig, ax = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
     a = ax[0, 0]
-    for k, lab in (("gm_low_db", "GM low (aero)"), ("gm_high_db", "GM high (rigid)"),
-                   ("gm_mode2_db", "GM mode 2"), ("gm_mode3_db", "GM mode 3")):
+    for k, lab in (("gm_low_db", "GM low (aero)"), ("gm_high_db", "GM high (rigid)")):
         a.plot(t, ds[k], "o-", label=lab)
+    for j, k in enumerate(ds.upper_mode.values):
+        a.plot(t, -ds.mode_peak_gain_db.values[:, j], "s--", label=f"mode {k}: -(own peak gain)")
     a.axhline(4.5, color="k", ls=":", lw=1)
     a.axhline(6.0, color="k", ls="--", lw=0.8)
     a.set_ylabel("gain margin (dB)")
