@@ -162,7 +162,7 @@ def coefficient_table(mission, traj, times, controller, modifiers: Modifiers = M
         kp, kd, kz, ki = controller.gains(V)
         out[:, c("Kp")], out[:, c("Kd")], out[:, c("Kz")], out[:, c("Ki")] = kp, kd, kz, ki
         f1_fem = mission.modal_frequency(times)[:, 0]  # the controller knows the FEM only
-        grid = np.round(f1_fem, 3)
+        grid = np.round(f1_fem, 2)  # filter scheduled on a 0.01 Hz grid of the FEM f1
         cache = {}
         for i, f1 in enumerate(grid):
             if f1 not in cache:

@@ -143,136 +143,147 @@ def _f(x, beta, u, W, F, c, act_wn, act_z, aa_wn, out):
 def _kernel(tab, tab_dt, wind, wind_dt, force, force_dt, att_noise, nsteps, dt, ctrl_every, out_every,
             ifb, est_a, aa_wn, act_wn, act_z, max_def, max_rate, backlash, delay_steps,
             quantum, nacc, out_fast, out_gnc):
-    ncase = tab.shape[0]
+    # One case per iteration; the per-case work lives in its own function so that its work
+    # arrays are private to the iteration (numba hoists allocations out of a prange body,
+    # which would share them between threads).
+    for ci in nb.prange(tab.shape[0]):
+        _run_case(ci, tab, tab_dt, wind, wind_dt, force, force_dt, att_noise, nsteps, dt, ctrl_every, out_every,
+                  ifb, est_a, aa_wn, act_wn, act_z, max_def, max_rate, backlash, delay_steps,
+                  quantum, nacc, out_fast, out_gnc)
+
+
+@nb.njit(cache=True)
+def _run_case(ci, tab, tab_dt, wind, wind_dt, force, force_dt, att_noise, nsteps, dt, ctrl_every, out_every,
+              ifb, est_a, aa_wn, act_wn, act_z, max_def, max_rate, backlash, delay_steps,
+              quantum, nacc, out_fast, out_gnc):
     ncoef = tab.shape[2]
     nfilt = 5
     filt_b = np.zeros(6)
     filt_a = np.zeros(6)
     T = dt * ctrl_every
-    for ci in nb.prange(ncase):
-        x = np.zeros((2, _NS))
-        beta = np.zeros(2)
-        k1 = np.zeros(_NS)
-        k2 = np.zeros(_NS)
-        k3 = np.zeros(_NS)
-        k4 = np.zeros(_NS)
-        xt = np.zeros(_NS)
-        d = np.zeros(_NS)
-        c = np.zeros(ncoef)
-        fstate = np.zeros((2, nfilt + 1))
-        y_prev = np.zeros(2)
-        rate = np.zeros(2)
-        integ = np.zeros(2)
-        pending = np.zeros(2)
-        applied = np.zeros(2)
-        nbuf = delay_steps[ci] + 1
-        ubuf = np.zeros((2, nbuf))
-        half = 0.5 * backlash[ci]
-        kctrl = 0
-        iout = 0
-        for i in range(nsteps):
-            t = i * dt
-            if i % ctrl_every == 0:
-                # coefficients frozen over this controller period
-                s = t / tab_dt
-                j = int(s)
-                if j >= tab.shape[1] - 1:
-                    j = tab.shape[1] - 2
-                    fr = 1.0
-                else:
-                    fr = s - j
-                for m in range(ncoef):
-                    c[m] = (1.0 - fr) * tab[ci, j, m] + fr * tab[ci, j + 1, m]
-                for m in range(nfilt + 1):
-                    filt_b[m] = c[ifb + m]
-                filt_a[0] = 1.0
-                for m in range(nfilt):
-                    filt_a[m + 1] = c[ifb + nfilt + 1 + m]
-                kp = c[ncoef - 4]
-                kd = c[ncoef - 3]
-                kz = c[ncoef - 2]
-                ki = c[ncoef - 1]
-                for p in range(2):
-                    # the command computed last period goes out now (one computation delay)
-                    applied[p] = pending[p]
-                    y = x[p, 11] + att_noise[ci, p, kctrl]
-                    if quantum > 0.0:
-                        y = np.floor(y / quantum + 0.5) * quantum
-                    if kctrl == 0:
-                        y_prev[p] = y
-                    rate[p] = est_a * rate[p] + (1.0 - est_a) * (y - y_prev[p]) / T
-                    y_prev[p] = y
-                    v = kp * y + kd * rate[p]
-                    # bending filter, direct form II transposed
-                    yf = filt_b[0] * v + fstate[p, 0]
-                    for m in range(nfilt - 1):
-                        fstate[p, m] = filt_b[m + 1] * v + fstate[p, m + 1] - filt_a[m + 1] * yf
-                    fstate[p, nfilt - 1] = filt_b[nfilt] * v - filt_a[nfilt] * yf
-                    integ[p] += x[p, 2] * T
-                    cmd = yf + kz * x[p, 2] + ki * integ[p]
-                    if cmd > max_def:
-                        cmd = max_def
-                    elif cmd < -max_def:
-                        cmd = -max_def
-                    pending[p] = cmd
-                    out_gnc[ci, kctrl, p, 0] = y
-                    out_gnc[ci, kctrl, p, 1] = rate[p]
-                    out_gnc[ci, kctrl, p, 2] = cmd
-                    out_gnc[ci, kctrl, p, 3] = x[p, 2]
-                kctrl += 1
-            sw = t / wind_dt
-            jw = int(sw)
-            fw = sw - jw
-            sf = int(t / force_dt)
+    x = np.zeros((2, _NS))
+    beta = np.zeros(2)
+    k1 = np.zeros(_NS)
+    k2 = np.zeros(_NS)
+    k3 = np.zeros(_NS)
+    k4 = np.zeros(_NS)
+    xt = np.zeros(_NS)
+    d = np.zeros(_NS)
+    c = np.zeros(ncoef)
+    fstate = np.zeros((2, nfilt + 1))
+    y_prev = np.zeros(2)
+    rate = np.zeros(2)
+    integ = np.zeros(2)
+    pending = np.zeros(2)
+    applied = np.zeros(2)
+    nbuf = delay_steps[ci] + 1
+    ubuf = np.zeros((2, nbuf))
+    half = 0.5 * backlash[ci]
+    kctrl = 0
+    iout = 0
+    for i in range(nsteps):
+        t = i * dt
+        if i % ctrl_every == 0:
+            # coefficients frozen over this controller period
+            s = t / tab_dt
+            j = int(s)
+            if j >= tab.shape[1] - 1:
+                j = tab.shape[1] - 2
+                fr = 1.0
+            else:
+                fr = s - j
+            for m in range(ncoef):
+                c[m] = (1.0 - fr) * tab[ci, j, m] + fr * tab[ci, j + 1, m]
+            for m in range(nfilt + 1):
+                filt_b[m] = c[ifb + m]
+            filt_a[0] = 1.0
+            for m in range(nfilt):
+                filt_a[m + 1] = c[ifb + nfilt + 1 + m]
+            kp = c[ncoef - 4]
+            kd = c[ncoef - 3]
+            kz = c[ncoef - 2]
+            ki = c[ncoef - 1]
             for p in range(2):
-                ubuf[p, i % nbuf] = applied[p]
-                u = ubuf[p, (i - delay_steps[ci]) % nbuf] if i >= delay_steps[ci] else 0.0
-                W = (1.0 - fw) * wind[ci, p, jw] + fw * wind[ci, p, jw + 1]
-                F = force[ci, p, sf]
-                if i % out_every == 0:
-                    _f(x[p], beta[p], u, W, F, c, act_wn, act_z, 2.0 * np.pi, d)
-                    o = out_fast[ci, iout, p]
-                    th_ins_rate = x[p, 1]
-                    lins_rate = x[p, 1]
-                    th_ins = x[p, 0]
-                    for k in range(3):
-                        b = 7 + 7 * k
-                        th_ins_rate += c[b + 4] * x[p, 4 + 2 * k]
-                        lins_rate += c[b + 5] * x[p, 4 + 2 * k]
-                        th_ins += c[b + 4] * x[p, 3 + 2 * k]
-                        o[3 + k] = x[p, 3 + 2 * k]
-                    o[0] = x[p, 0]
-                    o[1] = th_ins_rate
-                    o[2] = lins_rate
-                    o[6] = beta[p]
-                    o[7] = th_ins
-                    for sa in range(nacc):
-                        b0 = 28 + 4 * sa
-                        a = d[2] + c[b0] * d[1]
-                        for k in range(3):
-                            a += c[b0 + 1 + k] * d[4 + 2 * k]
-                        o[8 + sa] = a
-                _step_plane(x[p], beta[p], u, W, F, c, dt, act_wn, act_z, aa_wn, k1, k2, k3, k4, xt)
-                # EMA limits (rate, then deflection) on the motor side
-                if x[p, 10] > max_rate:
-                    x[p, 10] = max_rate
-                elif x[p, 10] < -max_rate:
-                    x[p, 10] = -max_rate
-                if x[p, 9] > max_def:
-                    x[p, 9] = max_def
-                    if x[p, 10] > 0.0:
-                        x[p, 10] = 0.0
-                elif x[p, 9] < -max_def:
-                    x[p, 9] = -max_def
-                    if x[p, 10] < 0.0:
-                        x[p, 10] = 0.0
-                # backlash (play operator) between motor and nozzle
-                if x[p, 9] - beta[p] > half:
-                    beta[p] = x[p, 9] - half
-                elif x[p, 9] - beta[p] < -half:
-                    beta[p] = x[p, 9] + half
+                # the command computed last period goes out now (one computation delay)
+                applied[p] = pending[p]
+                y = x[p, 11] + att_noise[ci, p, kctrl]
+                if quantum > 0.0:
+                    y = np.floor(y / quantum + 0.5) * quantum
+                if kctrl == 0:
+                    y_prev[p] = y
+                rate[p] = est_a * rate[p] + (1.0 - est_a) * (y - y_prev[p]) / T
+                y_prev[p] = y
+                v = kp * y + kd * rate[p]
+                # bending filter, direct form II transposed
+                yf = filt_b[0] * v + fstate[p, 0]
+                for m in range(nfilt - 1):
+                    fstate[p, m] = filt_b[m + 1] * v + fstate[p, m + 1] - filt_a[m + 1] * yf
+                fstate[p, nfilt - 1] = filt_b[nfilt] * v - filt_a[nfilt] * yf
+                integ[p] += x[p, 2] * T
+                cmd = yf + kz * x[p, 2] + ki * integ[p]
+                if cmd > max_def:
+                    cmd = max_def
+                elif cmd < -max_def:
+                    cmd = -max_def
+                pending[p] = cmd
+                out_gnc[ci, kctrl, p, 0] = y
+                out_gnc[ci, kctrl, p, 1] = rate[p]
+                out_gnc[ci, kctrl, p, 2] = cmd
+                out_gnc[ci, kctrl, p, 3] = x[p, 2]
+            kctrl += 1
+        sw = t / wind_dt
+        jw = int(sw)
+        fw = sw - jw
+        sf = int(t / force_dt)
+        for p in range(2):
+            ubuf[p, i % nbuf] = applied[p]
+            u = ubuf[p, (i - delay_steps[ci]) % nbuf] if i >= delay_steps[ci] else 0.0
+            W = (1.0 - fw) * wind[ci, p, jw] + fw * wind[ci, p, jw + 1]
+            F = force[ci, p, sf]
             if i % out_every == 0:
-                iout += 1
+                _f(x[p], beta[p], u, W, F, c, act_wn, act_z, 2.0 * np.pi, d)
+                o = out_fast[ci, iout, p]
+                th_ins_rate = x[p, 1]
+                lins_rate = x[p, 1]
+                th_ins = x[p, 0]
+                for k in range(3):
+                    b = 7 + 7 * k
+                    th_ins_rate += c[b + 4] * x[p, 4 + 2 * k]
+                    lins_rate += c[b + 5] * x[p, 4 + 2 * k]
+                    th_ins += c[b + 4] * x[p, 3 + 2 * k]
+                    o[3 + k] = x[p, 3 + 2 * k]
+                o[0] = x[p, 0]
+                o[1] = th_ins_rate
+                o[2] = lins_rate
+                o[6] = beta[p]
+                o[7] = th_ins
+                for sa in range(nacc):
+                    b0 = 28 + 4 * sa
+                    a = d[2] + c[b0] * d[1]
+                    for k in range(3):
+                        a += c[b0 + 1 + k] * d[4 + 2 * k]
+                    o[8 + sa] = a
+            _step_plane(x[p], beta[p], u, W, F, c, dt, act_wn, act_z, aa_wn, k1, k2, k3, k4, xt)
+            # EMA limits (rate, then deflection) on the motor side
+            if x[p, 10] > max_rate:
+                x[p, 10] = max_rate
+            elif x[p, 10] < -max_rate:
+                x[p, 10] = -max_rate
+            if x[p, 9] > max_def:
+                x[p, 9] = max_def
+                if x[p, 10] > 0.0:
+                    x[p, 10] = 0.0
+            elif x[p, 9] < -max_def:
+                x[p, 9] = -max_def
+                if x[p, 10] < 0.0:
+                    x[p, 10] = 0.0
+            # backlash (play operator) between motor and nozzle
+            if x[p, 9] - beta[p] > half:
+                beta[p] = x[p, 9] - half
+            elif x[p, 9] - beta[p] < -half:
+                beta[p] = x[p, 9] + half
+        if i % out_every == 0:
+            iout += 1
 
 
 def simulate(setup: SimulationSetup, cases: list[Case], *, output_noise: bool = True) -> xr.Dataset:

@@ -1,0 +1,82 @@
+"""The analysis chain as one Python call (what the Snakemake rules run, stage by stage).
+
+Used by the blind tests and by users who want the verdict of one telemetry directory without
+the workflow: ``run_analysis(mission, telemetry_dir, workdir)``.  It reads only the
+telemetry directory (and the mission's pre-flight model): never a scenario or a truth file.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import logging
+from pathlib import Path
+
+import yaml
+
+from .config import load_config
+from .hypotheses import HYPOTHESES, _write, fit_hypothesis
+from .reconstruct import AnalysisContext, reconstruct, summarise
+from .verdict import run_verdict
+
+__all__ = ["run_analysis"]
+
+log = logging.getLogger(__name__)
+
+
+def run_analysis(mission_path, telemetry_dir, workdir, *, config_path="config/config.yaml", overrides=None,
+                 modal_methods=("ssi",), members=None) -> dict:
+    """Decode, re-fit the trajectory, identify modes, reconstruct, test every hypothesis, decide.
+
+    Parameters
+    ----------
+    mission_path : path-like
+        Pre-flight mission model.
+    telemetry_dir : path-like
+        PFTM-1 telemetry directory (``*.pftm``, ``meta.yaml``, ``sounding.*``).
+    workdir : path-like
+        Where the intermediate files go (as ``results/{mission}/`` would hold them).
+    config_path : path-like
+        Workflow configuration.
+    overrides : dict, optional
+        Replacements of configuration sections (e.g. reduced fit grids for tests).
+    modal_methods : tuple
+        Identification methods of the modes stage.
+    members : int, optional
+        Ensemble size of the reconstruction and the verdict (default 8).
+
+    Returns
+    -------
+    dict
+        The verdict (``verdict.json``).
+    """
+    from .modal import identify_modes
+    from .stages import stage_ingest, stage_trajectory_fit
+
+    w = Path(workdir)
+    w.mkdir(parents=True, exist_ok=True)
+    cfg = copy.deepcopy(load_config(config_path))
+    for k, v in (overrides or {}).items():
+        cfg[k] = {**cfg[k], **v} if isinstance(v, dict) and isinstance(cfg.get(k), dict) else v
+    cfg_path = w / "config.yaml"
+    cfg_path.write_text(yaml.safe_dump(cfg, sort_keys=True))
+    l1, snd, traj, modes = w / "level1.nc", w / "sounding.dat", w / "trajectory.nc", w / "modes.nc"
+    stage_ingest(mission_path, l1, w / "decode_quality.json", snd, telemetry_dir=telemetry_dir)
+    stage_trajectory_fit(mission_path, l1, snd, traj)
+    an = cfg["analysis"]
+    identify_modes(l1, mission_path, modes, methods=tuple(modal_methods), window_s=float(an["modal_window"]),
+                   overlap=float(an["modal_overlap"]), decimate_to=100.0)
+    ctx = AnalysisContext(str(mission_path), str(l1), str(traj), str(snd), str(modes), str(cfg_path))
+    n = members or 8
+    reconstruct(ctx, w / "reconstruction.nc", w / "discrepancy.json", n_members=n)
+    from .hypotheses import _nominal_summary
+
+    nominal = _nominal_summary(w / "reconstruction.nc")
+    paths = []
+    (w / "hypotheses").mkdir(exist_ok=True)
+    for h in HYPOTHESES:
+        res, fitted, _ = fit_hypothesis(ctx, h, cfg["hypotheses"][h], nominal)
+        out = w / "hypotheses" / f"{h}.json"
+        _write(ctx, h, res, fitted, w / "hypotheses" / f"{h}.nc", out, None)
+        paths.append(out)
+    return run_verdict(ctx, paths, w / "verdict.json", w / "verdict.nc", w / "extended.nc", n_members=n)
