@@ -1,7 +1,12 @@
 """Build the VV01-like VEGA first-stage data files from public facts and labelled assumptions.
 
-Run from the repository root:  python resources/vega/build_vega.py
-It writes, next to this script:
+Run from the repository root:  python resources/vega/build_vega.py [--payload-mass KG] [--out-dir DIR]
+With the defaults it writes the VV01 files next to this script (bit-for-bit what is committed);
+``--payload-mass`` builds the same vehicle with another payload+adapter mass (the lift-off mass
+changes by the same amount, the structure -- bending stiffness calibrated on VV01 -- does not),
+e.g. the VV02 files:  python resources/vega/build_vega.py --payload-mass 900 \
+    --out-dir resources/vega-vv02 --tag VV02-like
+It writes, in the output directory:
   propulsion.csv        time (s), vacuum thrust (N), mass flow (kg/s)
   mass_properties.csv   time (s), mass (kg), centre of mass (m from nozzle exit), transverse inertia (kg m2)
   aero_axial.csv        Mach (1), axial-force coefficient CA (1)
@@ -15,6 +20,7 @@ The x axis runs along the body from the nozzle exit plane (x = 0) to the nose ti
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 import numpy as np
@@ -51,7 +57,7 @@ _RADIUS = np.array(
 )
 # Lumped mass items: (name, x_start m, x_end m, mass kg).  Upper-stage masses are the
 # public stage loadings of Zefiro 23 (23.9 t propellant) and Zefiro 9 (10.1 t); the
-# payload/adapter item closes the public lift-off mass (assumption).
+# payload/adapter item closes the public VV01 lift-off mass (assumption): VV01_PAYLOAD_MASS.
 _UPPER = [
     ("interstage_1_2", 11.7, 13.6, 1_000.0),
     ("zefiro23", 13.6, 21.1, 25_800.0),
@@ -67,6 +73,17 @@ _P80_GRAIN = (1.6, 11.2)  # m, grain extent; assumption: radial burning, uniform
 _SHELL_T_OVER_R = {"p80": 0.010, "upper": 0.012}
 STRUCTURAL_DAMPING = (0.008, 0.010, 0.012)  # 1, mode 1 public (paper, 0.8 %); 2-3 assumption
 F1_AT_30S = 4.0  # Hz
+_PAYLOAD_SPAN = (26.6, 28.2)  # m, payload+adapter item extent; assumption (same for every mission)
+
+
+def fixed_mass():
+    """Lift-off mass without the payload+adapter item (kg): P80 dry and propellant, upper stages."""
+    return sum(m for *_, m in _P80_DRY_ITEMS + _UPPER) + P80_PROPELLANT
+
+
+# VV01 payload+adapter mass (kg): the value that closes the public VV01 lift-off mass (710 kg;
+# LARES 0.4 t plus the secondary payloads and adapters, assumption).
+VV01_PAYLOAD_MASS = LIFTOFF_MASS - fixed_mass()
 
 
 def propulsion_table():
@@ -78,8 +95,12 @@ def propulsion_table():
     return t, thrust, mdot
 
 
-def mass_items(t, burnt):
-    """Return x grid (m) and mass per unit length (kg/m) at burnt propellant mass ``burnt``."""
+def mass_items(t, burnt, payload_mass=VV01_PAYLOAD_MASS):
+    """Return x grid (m) and mass per unit length (kg/m) at burnt propellant mass ``burnt`` (kg).
+
+    ``payload_mass`` (kg) is the payload+adapter item; the lift-off mass is
+    ``fixed_mass() + payload_mass`` (137 000 kg, the public VV01 value, by default).
+    """
     x = np.linspace(0.0, LENGTH, 241)
     mu = np.zeros_like(x)
 
@@ -90,11 +111,10 @@ def mass_items(t, burnt):
     for _, x0, x1, m in _P80_DRY_ITEMS + _UPPER:
         add(x0, x1, m)
     add(*_P80_GRAIN, max(P80_PROPELLANT - burnt, 0.0))
-    # payload+adapter closes the lift-off mass at t = 0
-    fixed = sum(m for *_, m in _P80_DRY_ITEMS + _UPPER) + P80_PROPELLANT
-    add(26.6, 28.2, LIFTOFF_MASS - fixed)
+    liftoff = fixed_mass() + payload_mass
+    add(*_PAYLOAD_SPAN, payload_mass)
     # renormalise the grid integral so the total is exact on the discrete grid
-    exact = LIFTOFF_MASS - min(burnt, P80_PROPELLANT)
+    exact = liftoff - min(burnt, P80_PROPELLANT)
     return x, mu * exact / np.trapezoid(mu, x)
 
 
@@ -141,35 +161,70 @@ def stiffness(x, scale):
     return scale * np.pi * r**3 * (t_over_r * r)
 
 
-def main():
-    t, thrust, mdot = propulsion_table()
+def burnt_propellant(t, mdot):
+    """Burnt P80 propellant (kg) at times ``t`` (s) from the mass flow ``mdot`` (kg/s)."""
     burnt = np.concatenate([[0.0], np.cumsum(0.5 * (mdot[1:] + mdot[:-1]) * np.diff(t))])
-    burnt = np.minimum(burnt, P80_PROPELLANT)
-    with open(HERE / "propulsion.csv", "w") as f:
+    return np.minimum(burnt, P80_PROPELLANT)
+
+
+def calibrate_stiffness_scale(payload_mass=VV01_PAYLOAD_MASS):
+    """Stiffness scale (N m2 per unit shell geometry) that puts f1(30 s) at F1_AT_30S.
+
+    The calibration is done on VV01 (default ``payload_mass``); other missions reuse it so
+    that their first mode moves with their own mass only (same structure).
+    """
+    t, _, mdot = propulsion_table()
+    burnt = burnt_propellant(t, mdot)
+    b30 = np.interp(30.0, t, burnt)
+    x, mu30 = mass_items(30.0, b30, payload_mass)
+    f_unit, _, _ = beam_modes(x, mu30, stiffness(x, 1.0))
+    return (F1_AT_30S / f_unit[0]) ** 2
+
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--payload-mass", type=float, default=VV01_PAYLOAD_MASS, metavar="KG",
+                    help="payload+adapter mass, kg (default: %(default)s, closes the VV01 lift-off mass)")
+    ap.add_argument("--out-dir", type=Path, default=HERE, metavar="DIR",
+                    help="output directory (default: this script's folder, the VV01 files)")
+    ap.add_argument("--stiffness-scale", type=float, default=None,
+                    help="bending-stiffness scale, N m2 (default: calibrated on VV01, f1(30 s) = 4.0 Hz)")
+    ap.add_argument("--tag", default="VV01-like", help="mission label in the NetCDF titles (default: %(default)s)")
+    args = ap.parse_args(argv)
+    if not args.payload_mass > 0.0:
+        ap.error(f"--payload-mass: expected a positive mass in kg, got {args.payload_mass}")
+    return args
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    out = args.out_dir
+    out.mkdir(parents=True, exist_ok=True)
+    payload = args.payload_mass
+    t, thrust, mdot = propulsion_table()
+    burnt = burnt_propellant(t, mdot)
+    with open(out / "propulsion.csv", "w") as f:
         f.write("# time_s,thrust_vac_N,mass_flow_kg_s  (built by build_vega.py)\n")
         for row in zip(t, thrust, mdot):
             f.write("%.2f,%.1f,%.3f\n" % row)
 
     tm = np.arange(0.0, 120.01, 5.0)
     b_m = np.interp(tm, t, burnt)
-    with open(HERE / "mass_properties.csv", "w") as f:
+    with open(out / "mass_properties.csv", "w") as f:
         f.write("# time_s,mass_kg,xcg_m,inertia_transverse_kg_m2  (about the centre of mass)\n")
         for ti, b in zip(tm, b_m):
-            x, mu = mass_items(ti, b)
+            x, mu = mass_items(ti, b, payload)
             m = np.trapezoid(mu, x)
             xcg = np.trapezoid(mu * x, x) / m
             iyy = np.trapezoid(mu * (x - xcg) ** 2, x)
             f.write("%.1f,%.1f,%.4f,%.1f\n" % (ti, m, xcg, iyy))
 
-    # --- stiffness scale calibrated to f1(30 s) = 4.0 Hz (assumption, see header)
-    b30 = np.interp(30.0, t, burnt)
-    x, mu30 = mass_items(30.0, b30)
-    f_unit, _, _ = beam_modes(x, mu30, stiffness(x, 1.0))
-    scale = (F1_AT_30S / f_unit[0]) ** 2
+    # --- stiffness scale calibrated on VV01 to f1(30 s) = 4.0 Hz (assumption, see header)
+    scale = calibrate_stiffness_scale() if args.stiffness_scale is None else args.stiffness_scale
     tf = np.arange(0.0, 120.01, 5.0)
     freqs, shapes, slopes = [], [], []
     for ti in tf:
-        x, mu = mass_items(ti, np.interp(ti, t, burnt))
+        x, mu = mass_items(ti, np.interp(ti, t, burnt), payload)
         fr, ph, sl = beam_modes(x, mu, stiffness(x, scale))
         freqs.append(fr)
         shapes.append(ph)
@@ -189,10 +244,10 @@ def main():
             "x": ("x", x, {"units": "m", "long_name": "station from nozzle exit plane"}),
             "mode": ("mode", np.arange(1, 4), {"units": "1", "long_name": "bending mode number"}),
         },
-        attrs={"title": "VV01-like VEGA first-stage FEM modal data (beam model, see build_vega.py)",
+        attrs={"title": f"{args.tag} VEGA first-stage FEM modal data (beam model, see build_vega.py)",
                "Conventions": "CF-1.10", "source": "resources/vega/build_vega.py"},
     )
-    ds.to_netcdf(HERE / "fem_modes.nc")
+    ds.to_netcdf(out / "fem_modes.nc")
 
     # --- aerodynamics: slender-body normal-force distribution dCNa/dx = (2/Sref) dS/dx,
     # scaled by a Mach factor with a transonic peak (assumption: the shock on the hammerhead
@@ -219,18 +274,19 @@ def main():
         {"dcna_dx": (("mach", "x"), dist, {"units": "rad-1 m-1", "long_name": "normal-force-slope distribution per unit length (ref. Sref)"})},
         coords={"mach": ("mach", mach, {"units": "1", "long_name": "Mach number"}),
                 "x": ("x", xa, {"units": "m", "long_name": "station from nozzle exit plane"})},
-        attrs={"title": "VV01-like VEGA normal-force-slope distribution (slender-body theory with Mach factors)",
+        attrs={"title": f"{args.tag} VEGA normal-force-slope distribution (slender-body theory with Mach factors)",
                "Conventions": "CF-1.10", "source": "resources/vega/build_vega.py", "reference_area_m2": sref},
     )
-    aero.to_netcdf(HERE / "aero_normal.nc")
+    aero.to_netcdf(out / "aero_normal.nc")
     ca_mach = np.array([0.0, 0.5, 0.8, 0.9, 1.0, 1.1, 1.2, 1.5, 2.0, 3.0, 4.0, 6.0])
     ca = np.array([0.32, 0.31, 0.34, 0.42, 0.62, 0.70, 0.68, 0.60, 0.50, 0.38, 0.31, 0.25])
-    with open(HERE / "aero_axial.csv", "w") as f:
+    with open(out / "aero_axial.csv", "w") as f:
         f.write("# mach,ca  (assumption: axial-force coefficient of a slender launcher, power on)\n")
         for row in zip(ca_mach, ca):
             f.write("%.2f,%.3f\n" % row)
     cna = np.trapezoid(dist, xa, axis=1)
     xcp = np.trapezoid(dist * xa, xa, axis=1) / cna
+    print("payload+adapter mass", payload, "kg; lift-off mass", fixed_mass() + payload, "kg")
     print("stiffness scale", scale)
     print("CNa vs Mach", np.round(cna, 3), "xcp", np.round(xcp, 2))
     print("f modes at t=", tf[[0, 6, 12, 22]], np.array(freqs)[[0, 6, 12, 22]])
