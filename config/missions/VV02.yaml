@@ -1,0 +1,97 @@
+# VV02-like VEGA first-stage mission model (PROBA-V, VNREDSat-1, ESTCube-1 on VESPA; Kourou, 7 May 2013).
+# The same vehicle model as config/missions/VV01.yaml (same propulsion, aerodynamics, structure,
+# sensors, flight software); only the payload+adapter mass differs (900 kg vs VV01's 710 kg,
+# assumption, see vehicle.liftoff_mass), hence the mass properties and the FEM modes (resources/vega-vv02/, built by
+# `python resources/vega/build_vega.py --payload-mass 900 --out-dir resources/vega-vv02 --tag VV02-like`,
+# bending stiffness calibrated on VV01 and reused unchanged).
+# Every constant: value, unit, source. source starts with "public:" (a published fact, cited),
+# "assumption:" (our choice, with the reason) or "derived:" (computed from other entries).
+# Relative paths are resolved against this file's directory.
+mission: VV02
+description: VEGA second flight VV02 (PROBA-V, VNREDSat-1, ESTCube-1 on VESPA), P80 first-stage atmospheric flight
+telemetry:
+  scenario: ../scenarios/VV02.yaml
+
+vehicle:
+  liftoff_mass: {value: 137190.0, unit: kg, source: "derived: VV01 model lift-off mass 137000 kg (public, VV01) - VV01 payload+adapter item 710 kg + VV02 payload+adapter 900 kg (assumption: satellites 256 kg, public: PROBA-V 140 kg, VNREDSat-1 115 kg, ESTCube-1 1.33 kg, SpaceNews/Arianespace VV02 launch article; plus VESPA structure, adapters and dispenser about 0.64 t, assumption, not a published figure; VV01 item: LARES 0.4 t + adapters; same station span 26.6-28.2 m); the published VV02 lift-off mass is not used (not checked)"}
+  length: {value: 30.0, unit: m, source: "public: VEGA overall length, VEGA user's manual"}
+  diameter: {value: 3.0, unit: m, source: "public: P80 diameter, VEGA user's manual"}
+  reference_area: {value: 7.0686, unit: m2, source: "derived: pi * diameter^2 / 4"}
+  propellant_mass: {value: 88400.0, unit: kg, source: "public: P80 propellant loading, ESA/Avio P80 fact sheet"}
+  dry_mass: {value: 7400.0, unit: kg, source: "public: P80 dry mass about 7.4 t, ESA/Avio P80 fact sheet"}
+  isp_vac: {value: 279.75, unit: s, source: "public: P80 vacuum Isp 279.5-280 s (mid value)"}
+  total_impulse: {value: 2.406e+8, unit: N s, source: "public: P80 total impulse, qualification firing"}
+  nozzle_exit_area: {value: 4.2, unit: m2, source: "assumption: gives 2.48 MN sea-level thrust at lift-off (public 2.3-2.5 MN) from the vacuum thrust table"}
+  gimbal_station: {value: 1.6, unit: m, source: "assumption: flexible-joint pivot 1.6 m above the nozzle exit plane"}
+  files:
+    propulsion: ../../resources/vega-vv02/propulsion.csv
+    mass_properties: ../../resources/vega-vv02/mass_properties.csv
+    aero_axial: ../../resources/vega-vv02/aero_axial.csv
+    aero_normal: ../../resources/vega-vv02/aero_normal.nc
+    fem_modes: ../../resources/vega-vv02/fem_modes.nc
+
+launch:
+  latitude: {value: 5.236, unit: degree_north, source: "public: ELV launch complex, Kourou"}
+  altitude: {value: 20.0, unit: m, source: "assumption: pad height above sea level"}
+  azimuth: {value: 0.0, unit: degree, source: "public: PROBA-V was injected into a 98.7 deg sun-synchronous orbit, launched northwards; assumption: due north as VV01 (the few degrees west of north an SSO needs are neglected)"}
+
+atmosphere:
+  model: tropical          # isa | tropical; the sounding replaces it below its top where it carries P and T
+
+trajectory:
+  vertical_rise: {value: 5.0, unit: s, source: "assumption: tower clearance"}
+  kick_duration: {value: 10.0, unit: s, source: "assumption: pitch-over manoeuvre length"}
+  kick_angle: {value: 11.0, unit: degree, source: "assumption: VV01's value kept (lift-off mass 0.14 % higher); VV01: tuned (postflight trajectory, tropical atmosphere) so that Mach 1 falls near 30.7 s and burnout near 57 km / 1.7 km/s (public VV01); max-q then falls at 43.5 s, 9.3 km, earlier than the public 53 s (see docs/trajectory-and-winds.md)"}
+  end_time: {value: 116.0, unit: s, source: "assumption: covers separation at 114.8 s (public)"}
+
+sensors:
+  ins_station: {value: 26.0, unit: m, source: "assumption: INS on the AVUM avionics module"}
+  lins_station: {value: 12.8, unit: m, source: "assumption: LINS on interstage 1/2 as on VV01 (paper, section 2.1, for VV01); station assumed"}
+  accelerometer_stations: {value: [3.0, 7.5, 12.8, 17.5, 22.0, 26.0], unit: m, source: "assumption: structural accelerometers along the body"}
+  ins_rate: {value: 200.0, unit: Hz, source: "assumption: INS attitude output rate"}
+  antialias_cutoff: {value: 12.0, unit: Hz, source: "assumption: 2nd-order Butterworth anti-aliasing filter before the 25 Hz sampling (low lag at the phase-stabilised first mode)"}
+  rate_estimator_cutoff: {value: 2.3, unit: Hz, source: "assumption: first-order low-pass on the quaternion difference; with the 25 Hz difference and the anti-aliasing filter it attenuates 4 Hz by 2.02 (tests/test_simulate.py; paper: factor > 2)"}
+  attitude_noise: {value: 0.0002, unit: degree, source: "assumption: INS attitude noise (1 sigma) at 25 Hz, navigation-grade INS"}
+  attitude_quantum: {value: 2.0e-5, unit: degree, source: "assumption: INS attitude resolution"}
+  lins_rate_noise: {value: 0.004, unit: degree/s, source: "assumption: LINS rate noise (1 sigma) at 3.9 kHz"}
+  lins_sample_rate: {value: 3900.0, unit: Hz, source: "public: LINS at 3.9 kHz (paper, section 2.1)"}
+  accelerometer_noise: {value: 0.01, unit: m/s2, source: "assumption: accelerometer noise (1 sigma)"}
+  accelerometer_sample_rate: {value: 650.0, unit: Hz, source: "assumption: structural accelerometer channel rate"}
+
+actuator:
+  natural_frequency: {value: 12.0, unit: Hz, source: "assumption: EMA closed-loop bandwidth"}
+  damping: {value: 0.7, unit: "1", source: "assumption: EMA closed-loop damping"}
+  max_deflection: {value: 6.5, unit: degree, source: "public: P80 nozzle deflection about 6.5 deg"}
+  max_rate: {value: 20.0, unit: degree/s, source: "assumption: EMA rate limit"}
+  backlash: {value: 0.0, unit: degree, source: "assumption: nominal model has no backlash (total width)"}
+
+control:
+  sample_rate: {value: 25.0, unit: Hz, source: "public: GNC at 25 Hz (paper, section 2.1)"}
+  computation_delay: {value: 1, unit: sample, source: "public: one computation period (paper architecture; issue 3)"}
+  avionics_delay: {value: 0.005, unit: s, source: "assumption: avionics chain pure delay (bus, EMA electronics)"}
+  rigid_frequency: {value: 0.25, unit: Hz, source: "public: rigid closed-loop frequency 0.2-0.5 Hz (paper 3.2); design target"}
+  rigid_damping: {value: 0.65, unit: "1", source: "assumption: design target of the PD loop (ideal, before sampling and filter lags)"}
+  drift_gain: {value: 0.1, unit: "1", source: "assumption: drift-velocity PI gain relative to the attitude loop"}
+  schedule_velocities: {value: [0.0, 150.0, 300.0, 450.0, 600.0, 800.0, 1100.0, 1500.0, 1900.0], unit: m/s, source: "assumption: gain-scheduling breakpoints"}
+  bending_filter: {value: [20.0, 0.7, 0.45, 4.0, 0.06, 0.45], unit: "1", source: "derived: [f_lowpass Hz, zeta_lowpass, lead zero and pole / f1, notch zeta_num, zeta_den] scheduled on the FEM f1(t); chosen by frequency-domain design search (docs/control.md) for +1.5..2.2 % loop damping and margins"}
+
+wind:
+  meso_band: {value: [50.0, 2000.0], unit: m, source: "public: meso-scale wavelengths 50-2000 m (paper 5.2)"}
+  meso_slope: {value: -2.6, unit: "1", source: "public: -3 in the paper (5.2); 1-s radiosondes give -2.6 to -3.4 (issue 2). Assumption: the shallow edge of that range, which carries more energy at the 75-300 m wavelengths that map to 4 Hz"}
+  meso_rms: {value: 1.3, unit: m/s, source: "public: 1.1-1.6 m/s band RMS per component on 1-s radiosondes (issue 2)"}
+  turbulence_rms: {value: 0.0, unit: m/s, source: "assumption: turbulence (< 50 m, slope -5/3) off; it acts above the first mode"}
+
+structural_excitation:
+  force_psd: {value: 200.0, unit: N2/Hz, source: "assumption: one-sided PSD of a broadband random lateral force at the fairing shoulder (x = 25.6 m: buffet, combustion roughness) that keeps the modes identifiable; about a third of the 4 Hz level that meso-scale wind gives"}
+
+scatter:   # foreseen scatter (bounds of a uniform draw, relative unless unit says otherwise)
+  thrust: {value: 0.02, unit: "1", source: "assumption: P80 thrust dispersion"}
+  mass: {value: 0.005, unit: "1", source: "assumption: mass dispersion"}
+  cna: {value: 0.10, unit: "1", source: "assumption: normal-force slope dispersion"}
+  xcp: {value: 0.3, unit: m, source: "assumption: centre-of-pressure dispersion"}
+  modal_frequency: {value: 0.10, unit: "1", source: "public: +8 % identified on VV01 was inside the foreseen range (paper 4.3)"}
+  modal_slope: {value: 0.25, unit: "1", source: "public: twice the nominal INS slope is outside the foreseen scatter (paper 4.2)"}
+  modal_damping: {value: [0.005, 0.012], unit: "1", source: "assumption: range around the public 0.8 % structural damping"}
+  delay: {value: 0.005, unit: s, source: "assumption: avionics delay dispersion"}
+  backlash: {value: [0.0, 0.02], unit: degree, source: "assumption: EMA backlash acceptance range"}
+  sounding_wind: {value: 3.0, unit: m/s, source: "assumption: low-frequency wind change between sounding and launch (hours apart)"}
