@@ -70,6 +70,67 @@ def _section_of(fig_id: str) -> str:
     return FIGURES[fig_id][0]
 
 
+# ----------------------------------------------------------------------------- features in words
+#: Plain-language names of the features (postflight.features.FEATURES) used in the tables.
+_LABELS = {
+    "a4_est": "4 Hz level, estimated rate", "a4_lins": "4 Hz level, LINS", "corr_time": "4 Hz envelope correlation time",
+    "ins_lins_ratio": "INS/LINS 4 Hz amplitude ratio", "f1_ratio": "identified first-mode frequency / FEM",
+    "zeta1": "identified first-mode closed-loop damping", "rigid_tvc_tail": "late-flight rigid-band TVC level",
+    "rigid_att_tail": "late-flight rigid-band attitude-error level", "rigid_line": "rigid-band TVC line (limit cycle)",
+    "tvc_ins_gain": "TVC/INS 4 Hz gain", "tvc_ins_phase": "TVC/INS 4 Hz phase",
+}
+
+
+def _feature_meta():
+    from .features import FEATURES, LOG_FEATURES, UNITS
+
+    return list(FEATURES), set(LOG_FEATURES), dict(UNITS)
+
+
+_FEATURES, _LOG, _UNITS = _feature_meta()
+
+
+def _label(feature: str) -> str:
+    return _LABELS.get(feature, feature)
+
+
+def _feature_order(keys) -> list:
+    keys = list(keys)
+    return [k for k in _FEATURES if k in keys] + sorted(k for k in keys if k not in _FEATURES)
+
+
+def _unit_text(unit) -> str:
+    unit = "" if unit in (None, "1", "") else str(unit)
+    return {"degree": "deg", "degree/s": "deg/s"}.get(unit, unit)
+
+
+def _display(feature: str, value) -> str:
+    """A comparison-space feature value (log for log features) in plain units."""
+    if value is None or not np.isfinite(value):
+        return "n/a"
+    v = float(value)
+    if feature in _LOG:
+        v = float(np.exp(v))
+        if feature == "zeta1":
+            return f"{100 * v:.2f} %"
+    return f"{v:.3g} {_unit_text(_UNITS.get(feature))}".strip()
+
+
+def _spread(feature: str, std) -> str:
+    """An ensemble spread in words: a factor for log features, +- value otherwise."""
+    if std is None or not np.isfinite(std):
+        return "n/a"
+    if feature in _LOG:
+        return f"x/ {np.exp(float(std)):.3g}"
+    return f"+- {float(std):.3g} {_unit_text(_UNITS.get(feature))}".strip()
+
+
+def _value(v, unit) -> str:
+    if v is None or not np.isfinite(v):
+        return "n/a"
+    return f"{float(v):.4g} {_unit_text(unit)}".strip()
+
+
 # ----------------------------------------------------------------------------- sections
 def _mission_section(rep, mission, res: Path) -> None:
     sec = rep["mission"]
@@ -118,13 +179,15 @@ def _observation_section(rep, res: Path) -> None:
     sec = rep["observation"]
     rp = res / "reconstruction.nc"
     dp = res / "discrepancy.json"
-    if rp.is_file() and (res / "level1.nc").is_file():
-        _observation_figure(rep, res / "level1.nc", rp)
+    disc = _json(dp) if dp.is_file() else None
+    if rp.is_file():
+        _observation_figure(rep, rp, disc)
     else:
         _missing(sec, "reconstruct", rp)
-    if dp.is_file():
-        sec.key_values(_scalars(_json(dp)), caption="Discrepancy, flight vs nominal reconstruction (discrepancy.json)",
-                       id="discrepancy")
+    if disc is not None:
+        _discrepancy_tables(sec, disc)
+    else:
+        _missing(sec, "reconstruct", dp)
     sp = res / "spectra.nc"
     if not sp.is_file():
         _missing(sec, "analyse_spectra", sp)
@@ -177,34 +240,87 @@ def _observation_section(rep, res: Path) -> None:
                   "source drives the commands at the mode frequency. The window scatter is the confidence figure.")
 
 
-def _observation_figure(rep, level1: Path, recon: Path) -> None:
+def _envelope_axes(plt, ds, groups, *, title_extra=""):
+    """Two panels (pitch, yaw) of 4 Hz envelopes: the flight and each ``(prefix, label, colour)`` ensemble."""
+    from .features import WINDOW
+
+    fig, ax = plt.subplots(2, 1, figsize=(7.5, 6.0), sharex=True)
+    t = ds["time"].values
+    for j, plane in enumerate(ds["plane"].values):
+        a = ax[j]
+        for prefix, label, colour in groups:
+            if f"{prefix}_envelope_median" not in ds:
+                continue
+            lo = ds[f"{prefix}_envelope_p05"].sel(plane=plane).values
+            hi = ds[f"{prefix}_envelope_p95"].sel(plane=plane).values
+            a.fill_between(t, lo, hi, color=colour, alpha=0.2, lw=0, label=f"{label}, 5-95 %")
+            a.plot(t, ds[f"{prefix}_envelope_median"].sel(plane=plane).values, color=colour, lw=1.2,
+                   label=f"{label}, median")
+        a.plot(t, ds["flight_envelope"].sel(plane=plane).values, "k", lw=1.0, label="flight")
+        a.axvspan(WINDOW[0], WINDOW[1], color="0.9", zorder=-10, lw=0)
+        a.set_yscale("log")
+        a.set_ylabel(f"{plane}: 4 Hz envelope\nof estimated rate (deg/s)", fontsize="small")
+        a.grid(alpha=0.3, which="both")
+    ax[0].legend(fontsize="x-small", ncol=2, loc="upper right")
+    ax[0].set_title(f"grey: analysis window {WINDOW[0]:g}-{WINDOW[1]:g} s{title_extra}", fontsize="small")
+    ax[1].set_xlabel("time from lift-off (s)")
+    fig.tight_layout()
+    return fig
+
+
+def _observation_figure(rep, recon: Path, disc) -> None:
+    """Figure 1: flight vs nominal-reconstruction 4 Hz envelope (reconstruction.nc)."""
     plt = _plt()
-    with xr.open_dataset(level1, group="gnc") as g, xr.open_dataset(recon) as r:
-        names = [n for n in r.data_vars if "rate" in n and "est" in n]
-        if not names:
-            rep["observation"].warning(f"{recon.name}: no estimated-rate variable found for Figure 1.")
+    with xr.open_dataset(recon) as r:
+        need = ["flight_envelope", "nominal_envelope_median", "nominal_envelope_p05", "nominal_envelope_p95"]
+        lacking = [n for n in need if n not in r]
+        if lacking:
+            rep["observation"].warning(f"{recon.name}: no variable {', '.join(lacking)}; Figure 1 is not drawn.")
             return
-        fig, ax = plt.subplots(2, 1, figsize=(7.5, 5.5), sharex=True)
-        for j, plane in enumerate(("pitch", "yaw")):
-            ax[j].plot(g["time"].values, g[f"rate_{plane}_est"].values, "k", lw=0.6, label="flight")
-            for n in names:
-                da = r[n]
-                if "plane" in da.dims:
-                    da = da.sel(plane=plane)
-                elif plane not in n:
-                    continue
-                if "case" in da.dims:
-                    da = da.isel(case=0)
-                tdim = da.dims[0]
-                vals = da.values * (np.rad2deg(1.0) if da.attrs.get("units", "").startswith("rad") else 1.0)
-                ax[j].plot(da[tdim].values, vals, lw=0.6, label=f"nominal reconstruction ({n})")
-            ax[j].set_ylabel(f"{plane} rate (deg/s)")
-            ax[j].grid(alpha=0.3)
-        ax[0].legend(fontsize="x-small")
-        ax[1].set_xlabel("time from lift-off (s)")
-        fig.tight_layout()
-        rep.named_figure("observation", fig)
-        plt.close(fig)
+        extra = ""
+        if disc is not None and "a4_flight_deg_s" in disc:
+            extra = (f"; a4 flight {disc['a4_flight_deg_s']:.3g} deg/s, nominal {disc['a4_nominal_deg_s']:.3g} deg/s")
+        fig = _envelope_axes(plt, r, [("nominal", "nominal reconstruction", "tab:blue")], title_extra=extra)
+    rep.named_figure("observation", fig)
+    plt.close(fig)
+
+
+def _discrepancy_tables(sec, disc: dict) -> None:
+    rows = []
+    for obs, d in disc.get("discrepancy", {}).items():
+        feat = d.get("feature", obs)
+        rows.append({"observable": f"{obs} ({_label(feat)})",
+                     "flight": _display(feat, d.get("flight_log")),
+                     "nominal (ensemble mean)": _display(feat, d.get("nominal_log")),
+                     "nominal spread": _spread(feat, d.get("nominal_std")),
+                     "flight / nominal": float(np.exp(d["log_ratio"])) if feat in _LOG and "log_ratio" in d
+                     else d.get("log_ratio"),
+                     "discrepant": d.get("discrepant")})
+    n = disc.get("members")
+    sec.table(rows, caption=f"Discrepancy of the primary observables: flight vs the nominal reconstruction ensemble "
+                            f"({n} members; discrepancy.json)", id="discrepancy", fmt=".3g")
+    discrepant = [r["observable"] for r in rows if r["discrepant"]]
+    if discrepant:
+        sec.paragraph(f"The nominal reconstruction does not reproduce: {', '.join(discrepant)}. This is the "
+                      "discrepancy the hypotheses of section 6 must explain.")
+    else:
+        sec.paragraph("No primary observable departs from the nominal reconstruction beyond its uncertainty: "
+                      "there is nothing to explain.")
+    kv = {"4 Hz level, flight (deg/s)": disc.get("a4_flight_deg_s"),
+          "4 Hz level, nominal ensemble mean (deg/s)": disc.get("a4_nominal_deg_s"),
+          "identified first-mode frequency / FEM": disc.get("identified_f1_ratio"),
+          "lost samples bridged (interpolated for filtering only)": disc.get("frames_bridged"),
+          "ensemble members": n}
+    sec.key_values({k: v for k, v in kv.items() if v is not None}, caption="Reconstruction summary (discrepancy.json)",
+                   id="reconstruction-summary", fmt=".4g")
+    flight, nominal = disc.get("flight", {}), disc.get("nominal", {})
+    rows = []
+    for k in _feature_order(flight):
+        m = nominal.get(k, [np.nan, np.nan, 0])
+        rows.append({"feature": _label(k), "flight": _display(k, flight[k]), "nominal (ensemble mean)": _display(k, m[0]),
+                     "nominal spread": _spread(k, m[1])})
+    sec.table(rows, caption="Every feature of the flight against the nominal reconstruction (same estimator on both; "
+                            "discrepancy.json)", id="features-nominal")
 
 
 def _modal_section(rep, mission, res: Path) -> None:
@@ -285,116 +401,297 @@ def _aeroelastic_section(rep, res: Path) -> None:
     else:
         _missing(sec, "compute_wind", wp)
     _figure(rep, "wind_efficiency", res / "figures" / "wind_efficiency.png", "compute_wind")
-    rp = res / "reconstruction.nc"
-    if not rp.is_file():
-        _missing(sec, "reconstruct", rp)
+    _elastic_rate_figure(rep, res / "extended.nc")
+
+
+def _elastic_rate_figure(rep, ep: Path) -> None:
+    """Figures 9-10: elastic rate true vs estimated, one simulated member of the extended model (extended.nc)."""
+    sec = rep["aeroelastic"]
+    if not ep.is_file():
+        _missing(sec, "verdict (extended model, elastic rates)", ep)
         return
-    plt = _plt()
-    with xr.open_dataset(rp) as r:
-        names = [n for n in r.data_vars if "elastic" in n]
-        if not names:
-            sec.note(f"{rp.name} carries no elastic-rate variable; Figures 9-10 are not drawn.")
+    with xr.open_dataset(ep) as e:
+        if not {"elastic_rate_true", "elastic_rate_est"} <= set(e.data_vars):
+            sec.note(f"{ep.name} carries no elastic_rate_true / elastic_rate_est: Figures 9-10 (elastic rate true "
+                     "vs estimated) are not available for this run.")
             return
-        fig, ax = plt.subplots(len(names), 1, figsize=(7.5, 2.4 * len(names)), squeeze=False, sharex=True)
-        for a, n in zip(ax[:, 0], names):
-            da = r[n]
-            for d in [d for d in da.dims if d not in (da.dims[0], "plane")]:
-                da = da.isel({d: 0})
-            if "plane" in da.dims:
-                for p in da["plane"].values:
-                    a.plot(da[da.dims[0]].values, da.sel(plane=p).values, lw=0.6, label=str(p))
-                a.legend(fontsize="x-small")
-            else:
-                a.plot(da[da.dims[0]].values, da.values, lw=0.6)
-            a.set_ylabel(f"{n}\n({da.attrs.get('units', '')})", fontsize="small")
-            a.grid(alpha=0.3)
-        ax[-1, 0].set_xlabel("time from lift-off (s)")
-        fig.tight_layout()
-        rep.named_figure("elastic_rate", fig)
-        plt.close(fig)
-
-
-def _hypotheses_section(rep, res: Path) -> None:
-    sec = rep["hypotheses"]
+        e = e[["elastic_rate_true", "elastic_rate_est"]].load()
+    tdim = e["elastic_rate_true"].dims[0]
+    t = e[tdim].values
+    plt = _plt()
+    fig, ax = plt.subplots(2, 2, figsize=(8.5, 5.5), sharey="row", gridspec_kw={"width_ratios": [2.2, 1]})
+    mid = float(t[np.argmax(np.abs(e["elastic_rate_true"].values).max(axis=1))])
+    zoom = (mid - 2.0, mid + 2.0)
     rows = []
-    missing = []
+    for j, plane in enumerate(e["plane"].values):
+        tr = e["elastic_rate_true"].sel(plane=plane).values
+        es = e["elastic_rate_est"].sel(plane=plane).values
+        for a in ax[j]:
+            a.plot(t, tr, color="tab:red", lw=0.6, label="true rate at the INS (elastic part)")
+            a.plot(t, es, color="k", lw=0.6, label="on-board estimated rate (elastic part)")
+            a.grid(alpha=0.3)
+        ax[j, 1].set_xlim(*zoom)
+        ax[j, 0].set_ylabel(f"{plane} (deg/s)")
+        rms_t = float(np.sqrt(np.nanmean(tr ** 2)))
+        rms_e = float(np.sqrt(np.nanmean(es ** 2)))
+        rows.append({"plane": str(plane), "RMS true (deg/s)": rms_t, "RMS estimated (deg/s)": rms_e,
+                     "estimated / true": rms_e / rms_t if rms_t > 0 else np.nan})
+    ax[0, 0].legend(fontsize="x-small", loc="upper right")
+    ax[0, 1].set_title(f"zoom {zoom[0]:.0f}-{zoom[1]:.0f} s", fontsize="small")
+    for a in ax[1]:
+        a.set_xlabel("time from lift-off (s)")
+    fig.tight_layout()
+    rep.named_figure("elastic_rate", fig)
+    plt.close(fig)
+    sec.table(rows, caption="Elastic (2.5-7 Hz) rate at the INS, true and as estimated on board, over the whole "
+                            "simulated flight (one member of the extended model; extended.nc)", id="elastic-rate",
+              fmt=".3g")
+
+
+def _load_hypotheses(res: Path) -> tuple[dict, list]:
+    out, missing = {}, []
     for h in _HYPOTHESES:
         p = res / "hypotheses" / f"{h}.json"
-        if not p.is_file():
+        if p.is_file():
+            out[h] = _json(p)
+        else:
             missing.append(h)
-            continue
-        d = _json(p)
-        row = {"hypothesis": h}
-        for k in ("fitted_value", "value", "units", "inside_scatter", "reproduces", "status"):
-            if k in d:
-                row[k.replace("_", " ")] = d[k]
-        for k in ("agreements", "contradictions"):
-            if k in d:
-                v = d[k]
-                row[k] = [str(x) if not isinstance(x, dict) else "; ".join(f"{a}: {b}" for a, b in x.items())
-                          for x in (v if isinstance(v, list) else [v])]
-        if len(row) == 1:
-            row.update({k: v for k, v in _scalars(d).items() if not k.startswith("provenance")})
-        rows.append(row)
+    return out, missing
+
+
+def _reason(d: dict) -> list:
+    """Why a hypothesis is retained or discarded, in plain words (from its result and the verdict's notes)."""
+    if d.get("status") == "retained":
+        return ["reproduces the discrepancy and none of its consequences contradicts the flight"] + list(d.get("notes") or [])
+    out = []
+    if not d.get("reproduces_discrepancy", False) and not d.get("notes"):
+        out.append("does not reproduce the discrepancy")
+    n = len(d.get("contradictions") or [])
+    if n:
+        out.append(f"{n} consequence{'s' if n > 1 else ''} contradict{'' if n > 1 else 's'} the flight")
+    out += list(d.get("notes") or [])
+    return out or [f"status {d.get('status')!r}"]
+
+
+def _final_results(hyps: dict, verdict) -> tuple[dict, list]:
+    """Hypothesis results with the verdict's final status and notes (the verdict may discard an alternative).
+
+    Returns the merged results and the hypotheses whose verdict entry does not match their
+    own file (different estimate: the files come from different runs; the hypothesis file wins).
+    """
+    out, stale = {}, []
+    vh = (verdict or {}).get("hypotheses") or {}
+    for h, d in hyps.items():
+        d = dict(d)
+        v = vh.get(h)
+        if v is not None:
+            same = v.get("estimate") == d.get("estimate") or (
+                v.get("estimate") is not None and d.get("estimate") is not None
+                and np.isclose(float(v["estimate"]), float(d["estimate"]), rtol=1e-9, atol=0))
+            if same:
+                d["status"] = v.get("status", d.get("status"))
+                d["notes"] = v.get("notes", d.get("notes"))
+            else:
+                stale.append(h)
+        out[h] = d
+    return out, stale
+
+
+def _hypotheses_section(rep, res: Path, verdict) -> dict:
+    sec = rep["hypotheses"]
+    hyps, missing = _load_hypotheses(res)
     if missing:
         sec.warning(f"simulate_hypothesis: {NOT_AVAILABLE} for {', '.join(missing)}.")
-    if rows:
-        sec.table(rows, caption="Hypotheses (hypotheses/*.json)", id="hypotheses", fmt=".3g")
+    if not hyps:
+        return hyps
+    final, stale = _final_results(hyps, verdict)
+    if stale:
+        sec.warning(f"verdict.json does not match hypotheses/*.json for {', '.join(stale)} (different fitted "
+                    "values: the files come from different runs). The table shows the hypotheses' own files; "
+                    "rerun the verdict.")
+    sec.paragraph("Each candidate cause has one parameter, fitted so that the model reproduces the discrepant "
+                  "observables (section 2); the fitted model is then simulated and every other consequence "
+                  "compared with the flight. Lying outside the foreseen scatter is reported, never by itself a "
+                  "reason to discard. The status is the verdict's (section 7) when verdict.json is there.")
+    rows = []
+    for h, d in final.items():
+        unit = d.get("unit")
+        iv = d.get("interval") or [np.nan, np.nan]
+        inside = d.get("inside_foreseen_scatter")
+        rows.append({
+            "hypothesis": [h, d.get("description", "")],
+            "fitted value": [f"{d.get('parameter')} = {_value(d.get('estimate'), unit)}",
+                             f"interval [{iv[0]:.4g}, {iv[1]:.4g}] {_unit_text(unit)}".strip()],
+            "foreseen scatter": [str(d.get("foreseen_scatter")),
+                                 "inside" if inside else ("outside" if inside is not None else "n/a")],
+            "reproduces the discrepancy": d.get("reproduces_discrepancy"),
+            "status": [str(d.get("status"))] + _reason(d),
+            "agreements": [f"- {x}" for x in d.get("agreements") or []] or ["none"],
+            "contradictions": [f"- {x}" for x in d.get("contradictions") or []] or ["none"],
+        })
+    sec.table(rows, caption="Hypotheses, one row each: fitted value and interval, foreseen scatter (is the fitted "
+                            "value inside it), reproduction of the discrepancy, status with its reasons, consequences "
+                            "that agree with or contradict the flight (hypotheses/*.json; status from verdict.json)",
+              id="hypotheses", fmt=".3g")
+    _fit_figure(sec, final)
+    _evidence_matrix(sec, hyps)
+    return final
 
 
-def _verdict_section(rep, res: Path):
+def _fit_figure(sec, hyps: dict) -> None:
+    """The fit of each hypothesis: 4 Hz level of the model vs its parameter, against the flight's."""
+    plt = _plt()
+    names = [h for h in hyps if "grid" in hyps[h] and "a4" in hyps[h]["grid"]]
+    if not names:
+        return
+    ncol = 3
+    nrow = int(np.ceil(len(names) / ncol))
+    fig, ax = plt.subplots(nrow, ncol, figsize=(9.0, 2.7 * nrow), squeeze=False)
+    for a, h in zip(ax.flat, names):
+        d = hyps[h]
+        g = d["grid"]
+        x = np.asarray(g["values"], float)
+        y = np.exp(np.asarray(g["a4"], float))
+        a.semilogy(x, y, "o-", ms=3, lw=0.8, color="tab:blue", label="model (ensemble mean)")
+        fl = d.get("evidence", {}).get("a4_est", {})
+        if "flight" in fl:
+            a.axhline(np.exp(fl["flight"]), color="k", lw=0.8, label="flight")
+        if "nominal" in fl:
+            a.axhline(np.exp(fl["nominal"]), color="tab:blue", ls=":", lw=0.8, label="nominal")
+        if d.get("estimate") is not None:
+            a.axvline(d["estimate"], color="tab:red", ls="--", lw=0.8, label="fitted value")
+        a.set_title(f"{h} ({d.get('status')})", fontsize="small")
+        a.set_xlabel(f"{d.get('parameter')} ({_unit_text(d.get('unit')) or '1'})", fontsize="small")
+        a.tick_params(labelsize="x-small")
+        a.grid(alpha=0.3, which="both")
+    for a in list(ax.flat)[len(names):]:
+        a.set_visible(False)
+    ax[0, 0].set_ylabel("4 Hz level a4 (deg/s)", fontsize="small")
+    ax[0, 0].legend(fontsize="xx-small")
+    fig.tight_layout()
+    sec.figure(fig, "Fit of each hypothesis: the 4 Hz level of the estimated rate (98th percentile of the first-mode "
+                    "envelope, 15-100 s) simulated over the parameter grid, against the flight's level; the dashed "
+                    "line is the fitted value (hypotheses/*.json, grid).", id="hypothesis-fits")
+    plt.close(fig)
+
+
+def _evidence_matrix(sec, hyps: dict) -> None:
+    """Hypothesis x feature table of the evidence (fitted / agrees / contradicts / none)."""
+    matrix = {h: {k: v.get("evidence", "none") for k, v in (d.get("evidence") or {}).items()
+                  if isinstance(v, dict) and not k.startswith("_")} for h, d in hyps.items()}
+    feats = _feature_order({k for m in matrix.values() for k in m})
+    if not feats:
+        return
+    rows = [{"feature": f"{_label(k)} ({k})", **{h: m.get(k, "none") for h, m in matrix.items()}} for k in feats]
+    sec.table(rows, columns=["feature"] + list(matrix),
+              caption="Evidence matrix, hypothesis x feature: what each feature says about each hypothesis (fitted: "
+                      "the observable the parameter was fitted to; agrees / contradicts: the hypothesis moves the "
+                      "feature and the flight follows / does not; none: the hypothesis does not move it; "
+                      "hypotheses/*.json, evidence)", id="evidence-matrix")
+    silent = [k for k in feats if all(m.get(k, "none") == "none" for m in matrix.values())]
+    gain_movers = [h for h, m in matrix.items() if m.get("tvc_ins_gain", "none") != "none"]
+    text = ("A feature carries evidence about a hypothesis only when that hypothesis' fitted model moves it away from "
+            "the nominal reconstruction by more than 2 sigma; a feature it does not move says nothing about it, even "
+            "if the flight differs from the nominal there. For example the TVC/INS 4 Hz gain is set by the "
+            "controller whatever excites the mode, so only the hypotheses that change the loop or the mode itself "
+            f"move it (in this run: {', '.join(gain_movers) or 'none'}).")
+    if silent:
+        text += f" No hypothesis moves: {', '.join(_label(k) for k in silent)}."
+    sec.paragraph(text)
+
+
+def _verdict_section(rep, res: Path, hyps: dict, v) -> None:
     sec = rep["verdict"]
-    vp = res / "verdict.json"
-    if not vp.is_file():
-        _missing(sec, "verdict", vp)
-        return None
-    v = _json(vp)
-    cause = v.get("cause") or []
+    if v is None:
+        _missing(sec, "verdict", res / "verdict.json")
+        return
+    cause = list(v.get("cause") or [])
     disc = v.get("discrepancy", {})
-    if cause:
-        sec.paragraph(f"Named cause: {', '.join(cause)}.")
-    elif disc.get("explained"):
-        sec.paragraph("Nothing to explain: the nominal reconstruction agrees with the flight.")
+    vh = v.get("hypotheses", {})
+    ext = (v.get("extended_model") or {}).get("hypotheses", {})
+    if disc.get("explained"):
+        sec.paragraph("Verdict: nothing to explain. The nominal reconstruction agrees with the flight within its "
+                      "uncertainty, so no cause is named.")
+    elif cause:
+        parts = []
+        for h in cause:
+            d = vh.get(h, {})
+            desc = hyps.get(h, {}).get("description", h)
+            iv = d.get("interval") or [np.nan, np.nan]
+            parts.append(f"{h} ({desc}), {d.get('parameter')} = {_value(d.get('estimate'), d.get('unit'))} "
+                         f"[{iv[0]:.3g}, {iv[1]:.3g}]")
+        sec.paragraph(f"Verdict: the discrepancy is explained by {' together with '.join(parts)}.")
     else:
-        sec.paragraph("Unexplained by the listed causes.")
-    sec.key_values(_scalars({"discrepancy": disc}), caption="Discrepancy (verdict.json)", id="verdict-discrepancy")
-    if isinstance(v.get("hypotheses"), dict):
-        rows = [{"hypothesis": h, **(_scalars(d) if isinstance(d, dict) else {"status": d})}
-                for h, d in v["hypotheses"].items()]
-        sec.table(rows, caption="Status of each hypothesis (verdict.json)", id="verdict-hypotheses", fmt=".3g")
-    if isinstance(v.get("gain"), dict):
-        sec.key_values(_scalars(v["gain"]), caption="Gain of the extended model (verdict.json)", id="gain")
+        sec.paragraph("Verdict: unexplained by the listed causes. No hypothesis (alone or in a tested pair) reproduces "
+                      "the discrepancy without contradicting the flight.")
+    _, stale = _final_results(hyps, v)
+    if stale:
+        sec.warning(f"verdict.json does not match hypotheses/*.json for {', '.join(stale)}: it comes from an earlier "
+                    "run; rerun the verdict.")
+    sec.key_values({
+        "summary (verdict.json)": v.get("summary"),
+        "first-mode band (Hz)": disc.get("band_hz"),
+        "4 Hz level, flight (deg/s)": disc.get("flight_peak_deg_s"),
+        "4 Hz level, nominal (deg/s)": disc.get("nominal_peak_deg_s"),
+        "flight / nominal": disc.get("ratio"),
+        "discrepant observables": [o for o, d in (disc.get("observables") or {}).items() if d.get("discrepant")]
+        or ["none"],
+        "retained": [h for h, d in vh.items() if d.get("status") == "retained"] or ["none"],
+        "discarded": [h for h, d in vh.items() if d.get("status") != "retained"] or ["none"],
+    }, caption="Verdict (verdict.json)", id="verdict-summary", fmt=".3g")
+    joint = v.get("joint") or []
+    if joint:
+        rows = [{"pair": " + ".join(j.get("hypotheses", [])),
+                 "values": "; ".join(f"{k} = {x:.4g}" for k, x in (j.get("values") or {}).items()),
+                 "reproduces discrepancy": j.get("reproduces_discrepancy"),
+                 "contradictions": j.get("contradictions") or ["none"], "status": j.get("status")} for j in joint]
+        sec.table(rows, caption="Pairs of hypotheses simulated jointly (verdict.json, joint)", id="verdict-joint")
+    if ext:
+        rows = [{"hypothesis": h, "parameter": p, "value": _value(x, vh.get(h, {}).get("unit"))}
+                for h, params in ext.items() for p, x in params.items()]
+        sec.table(rows, caption="Extended model: the nominal model plus the retained cause(s) at their fitted values "
+                                "(verdict.json, extended_model)", id="extended-model")
+    else:
+        sec.paragraph("Extended model: no cause retained, so the extended model is the nominal model itself.")
     ep = res / "extended.nc"
-    if ep.is_file() and (res / "level1.nc").is_file():
-        plt = _plt()
-        with xr.open_dataset(res / "level1.nc", group="gnc") as g, xr.open_dataset(ep) as e:
-            fig, ax = plt.subplots(2, 1, figsize=(7.5, 5.5), sharex=True)
-            names = [n for n in e.data_vars if "rate" in n]
-            for j, plane in enumerate(("pitch", "yaw")):
-                ax[j].plot(g["time"].values, g[f"rate_{plane}_est"].values, "k", lw=0.6, label="flight")
-                for n in names:
-                    da = e[n]
-                    if "plane" in da.dims:
-                        da = da.sel(plane=plane)
-                    elif plane not in n:
-                        continue
-                    for d in [d for d in da.dims if d != da.dims[0]]:
-                        da = da.isel({d: 0})
-                    scale = np.rad2deg(1.0) if da.attrs.get("units", "").startswith("rad") else 1.0
-                    ax[j].plot(da[da.dims[0]].values, da.values * scale, lw=0.6, label=n)
-                ax[j].set_ylabel(f"{plane} rate (deg/s)")
-                ax[j].grid(alpha=0.3)
-            ax[0].legend(fontsize="x-small")
-            ax[1].set_xlabel("time from lift-off (s)")
-            fig.tight_layout()
-            rep.named_figure("extended", fig)
-            plt.close(fig)
+    if ep.is_file():
+        with xr.open_dataset(ep) as e:
+            if "extended_envelope_median" in e and "flight_envelope" in e:
+                plt = _plt()
+                fig = _envelope_axes(plt, e, [("nominal", "nominal", "tab:blue"),
+                                              ("extended", "extended", "tab:orange")])
+                rep.named_figure("extended", fig)
+                plt.close(fig)
+            else:
+                sec.warning(f"{ep.name}: no extended_envelope_median / flight_envelope; Figure 11 is not drawn.")
     else:
         _missing(sec, "verdict (extended model)", ep)
-    return v
+    g = v.get("gain")
+    if isinstance(g, dict):
+        rows = [{"model": "nominal", "envelope error": g.get("nominal"),
+                 "flight inside the 5-95 % band": g.get("coverage_nominal")},
+                {"model": "extended", "envelope error": g.get("extended"),
+                 "flight inside the 5-95 % band": g.get("coverage_extended")}]
+        sec.table(rows, caption=f"Gain of the extended model. Envelope error: {g.get('metric', '')}. Improvement "
+                                f"(nominal - extended) / nominal = {100 * float(g.get('improvement', np.nan)):.1f} %",
+                  id="gain", fmt=".3g")
 
 
-def _scorecard_section(rep, res: Path, verdict, truth_path, synthetic: bool) -> list:
+#: Hypothesis -> (its parameter's truth value in the scenario's ``draws``: key, index or None).
+_TRUTH_DRAWS = {"delay": ("extra_delay_s", None), "modal_shape": ("slope_ins", 0), "modal_frequency": ("freq", 0),
+                "modal_damping": ("zeta", 0), "backlash": ("backlash_deg", None),
+                "aeroelastic_wind": ("meso_rms_m_s", None)}
+
+
+def _draw(draws: dict, h: str):
+    key, idx = _TRUTH_DRAWS.get(h, (None, None))
+    v = draws.get(key) if key else None
+    if isinstance(v, list):
+        v = v[idx] if idx is not None and len(v) > idx else None
+    return float(v) if isinstance(v, (int, float)) else None
+
+
+def _scorecard_section(rep, res: Path, verdict, truth_path, synthetic: bool, hyps: dict, config: dict) -> list:
     sec = rep["scorecard"]
     if not synthetic:
         return []
@@ -404,14 +701,81 @@ def _scorecard_section(rep, res: Path, verdict, truth_path, synthetic: bool) -> 
     if truth_path is None or not Path(truth_path).is_file():
         sec.warning("Synthetic mission but no truth file was given: no scorecard.")
         return []
+    # the truth is read here, and only here, after verdict.json exists
     with xr.open_dataset(truth_path) as t:
         attrs = dict(t.attrs)
     sc = json.loads(attrs.get("scenario", "{}"))
-    effects = sorted((sc.get("effects") or {}).keys())
-    cause = sorted(verdict.get("cause") or [])
-    sec.table([{"truth: hidden effects": effects or ["none"], "verdict: named cause": cause or ["none"],
-                "match": effects == cause}], caption="Verdict against the scenario truth", id="scorecard-cause")
     draws = json.loads(attrs.get("draws", "{}"))
+    effects = sc.get("effects") or {}
+    cause = list(verdict.get("cause") or [])
+    vh = verdict.get("hypotheses", {})
+    explained = bool((verdict.get("discrepancy") or {}).get("explained"))
+    sec.paragraph(f"Hidden effects of the scenario: {', '.join(sorted(effects)) or 'none'}. "
+                  f"Cause named by the verdict: {', '.join(cause) or 'none'}"
+                  + (" (nothing to explain)." if explained else "."))
+    rows = []
+    for h in _HYPOTHESES:
+        if h not in effects and h not in cause:
+            continue
+        d = vh.get(h, {})
+        true_params = effects.get(h, {})
+        pname = d.get("parameter")
+        true_v = true_params.get(pname) if pname else None
+        est = d.get("estimate")
+        iv = d.get("interval") or [np.nan, np.nan]
+        if h in effects and h in cause:
+            outcome = "found"
+        elif h in effects:
+            outcome = "missed"
+        else:
+            outcome = "named but not in the scenario"
+        rows.append({"hypothesis": h, "in the scenario": h in effects, "named by the verdict": h in cause,
+                     "outcome": outcome, "true value": _value(true_v, d.get("unit")) if true_v is not None
+                     else (json.dumps(true_params, sort_keys=True) if true_params else None),
+                     "fitted value": _value(est, d.get("unit")) if est is not None else None,
+                     "fitted interval": f"[{iv[0]:.4g}, {iv[1]:.4g}]" if est is not None else None,
+                     "fitted / true": float(est) / float(true_v) if est is not None and true_v not in (None, 0) else None,
+                     "status": d.get("status")})
+    if rows:
+        sec.table(rows, caption="Verdict against the scenario's hidden effects (truth.nc, attribute scenario)",
+                  id="scorecard-cause", fmt=".3g")
+    else:
+        sec.table([{"hidden effects": "none", "named cause": "none", "match": True}],
+                  caption="Verdict against the scenario's hidden effects (truth.nc, attribute scenario)",
+                  id="scorecard-cause")
+    match = sorted(effects) == sorted(cause)
+    sec.paragraph(("The named cause matches the hidden effects exactly." if match else
+                   "The named cause does not match the hidden effects exactly.")
+                  + " A hidden effect the analysts' model already accounts for, or that stays inside the foreseen "
+                    "scatter, leaves no discrepancy to explain and is not expected to be named.")
+    disc_path = res / "discrepancy.json"
+    if "modal_frequency" in effects and disc_path.is_file():
+        ident = _json(disc_path).get("identified_f1_ratio")
+        upd = bool((config.get("analysis") or {}).get("update_modal_frequency", False))
+        sec.paragraph(f"First-mode frequency: truth {_draw(draws, 'modal_frequency'):.4g} x FEM (hidden effect "
+                      f"{effects['modal_frequency'].get('factor')} on top of the scatter draw); identified in flight "
+                      f"{ident:.4g} x FEM (discrepancy.json). The nominal reconstruction "
+                      + ("uses the identified frequency." if upd else
+                         "keeps the FEM frequency (analysis.update_modal_frequency is false)."))
+    # fitted vs true for every hypothesis parameter the scenario draws
+    rows = []
+    for h in _HYPOTHESES:
+        d = vh.get(h) or hyps.get(h)
+        if not d:
+            continue
+        tv = _draw(draws, h)
+        est = d.get("estimate")
+        rows.append({"hypothesis": h, "parameter": d.get("parameter"),
+                     "fitted (needed to reproduce)": _value(est, d.get("unit")),
+                     "truth of the scenario": _value(tv, d.get("unit")) if tv is not None else None,
+                     "fitted / true": float(est) / tv if est is not None and tv else None,
+                     "status": d.get("status")})
+    note = ""
+    if bool((config.get("analysis") or {}).get("update_modal_frequency", False)):
+        note = (" The true modal_frequency factor is relative to the FEM; the fitted one to the analysts' model, "
+                "which already uses the identified frequency.")
+    sec.table(rows, caption="Fitted parameter of each hypothesis against the scenario's true value (truth.nc, "
+                            "attribute draws)." + note, id="scorecard-values", fmt=".3g")
     if draws:
         sec.key_values(_scalars(draws), caption="Truth draws of the scenario (scatter and hidden effects)",
                        id="scorecard-draws", fmt=".4g")
@@ -429,12 +793,15 @@ def build(mission_path, results_dir, output_path, *, truth_path=None, config_pat
     """Write ``results/{mission}/report.html`` from the stage outputs under ``results_dir``.
 
     Sections in the paper's order (:data:`postflight.report.SECTIONS`): mission and data
-    (trajectory events, Figure 4, decode quality), the observation (Figure 1 when the
-    reconstruction exists, Figure 2, bursts, INS/LINS ratio, spectrograms, TVC check),
-    modal identification (Figure 3, summary, stabilisation), control loop (margins,
-    Nichols), aero-elasticity and wind (CNaPhi, Figure 8, elastic rates), hypotheses,
-    verdict (Figure 11 and the gain), the scorecard (synthetic missions, truth read only
-    after ``verdict.json`` exists) and provenance.
+    (trajectory events, Figure 4, decode quality); the observation (Figure 1 = flight vs
+    nominal-reconstruction 4 Hz envelope from ``reconstruction.nc``, the discrepancy and the
+    feature table from ``discrepancy.json``, Figure 2, bursts, INS/LINS ratio, spectrograms,
+    TVC check); modal identification (Figure 3, summary, stabilisation); control loop
+    (margins, limit cycles, Nichols); aero-elasticity and wind (CNaPhi, Figure 8, elastic
+    rate true vs estimated from ``extended.nc`` when present); hypotheses (one row each from
+    ``hypotheses/*.json``, the fit curves, the evidence matrix); verdict (cause, extended
+    model, Figure 11 from ``extended.nc``, gain table from ``verdict.json``); the scorecard
+    (synthetic missions, truth read only after ``verdict.json`` exists); provenance.
 
     Parameters
     ----------
@@ -468,9 +835,11 @@ def build(mission_path, results_dir, output_path, *, truth_path=None, config_pat
     _modal_section(rep, mission, res)
     _control_section(rep, res)
     _aeroelastic_section(rep, res)
-    _hypotheses_section(rep, res)
-    verdict = _verdict_section(rep, res)
-    truth_read = _scorecard_section(rep, res, verdict, truth_path, synthetic)
+    vp = res / "verdict.json"
+    verdict = _json(vp) if vp.is_file() else None
+    hyps = _hypotheses_section(rep, res, verdict)
+    _verdict_section(rep, res, hyps, verdict)
+    truth_read = _scorecard_section(rep, res, verdict, truth_path, synthetic, hyps, config)
     inputs = [mission_path, config_path] + sorted(
         str(p) for p in res.rglob("*") if p.is_file() and p.suffix in (".nc", ".json", ".dat")
         and "truth" not in p.parts and p.name != Path(output_path).name) + [str(p) for p in truth_read]

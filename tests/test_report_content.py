@@ -1,0 +1,367 @@
+"""The mission report built from stage outputs with the real schemas: every section, figure and hypothesis row.
+
+Fixtures: ``tests/data/report_vv01/`` holds real VV01 outputs of ``reconstruct`` (discrepancy.json),
+``simulate_hypothesis`` (hypotheses/*.json) and ``decode_telemetry`` (decode_quality.json), floats
+rounded to 6 digits. The NetCDF outputs of reconstruct/verdict are written here, small, with the
+lead's own writers (``reconstruct.envelope_dataset``, ``features_dataset``), and verdict.json with
+the keys ``verdict.run_verdict`` writes. The other stages' outputs (figures, spectra, modes,
+stability, wind, trajectory) are minimal stand-ins with the variables the report reads.
+"""
+
+import base64
+import html
+import html.parser
+import io
+import json
+import re
+import shutil
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.image as mpimg  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from postflight.features import FEATURES  # noqa: E402
+from postflight.report import FIGURES, SECTIONS  # noqa: E402
+from postflight.report_content import NOT_AVAILABLE, build  # noqa: E402
+from postflight.reconstruct import envelope_dataset, features_dataset  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "tests" / "data" / "report_vv01"
+MISSION = ROOT / "config" / "missions" / "VV01.yaml"
+CONFIG = ROOT / "config" / "config.yaml"
+HYPOTHESES = ["delay", "modal_shape", "modal_frequency", "modal_damping", "backlash", "aeroelastic_wind"]
+SCENARIO = {"effects": {"aeroelastic_wind": {"meso_rms": 1.6}, "modal_frequency": {"factor": 1.08}},
+            "mission": "config/missions/VV01.yaml", "nuisance": 1.0, "seed": 2012}
+DRAWS = {"backlash_deg": 0.00718, "extra_delay_s": 0.00252, "freq": [1.113, 0.974, 1.055], "meso_rms_m_s": 1.6,
+         "slope_ins": [0.919, 0.999, 1.206], "zeta": [0.00612, 0.01, 0.012]}
+
+
+# ----------------------------------------------------------------------------- HTML parsing
+class _Doc(html.parser.HTMLParser):
+    """Sections (id -> text), tables (id -> rows of cell texts, header first), images (id -> src)."""
+
+    def __init__(self):
+        super().__init__()
+        self.sections, self.tables, self.images = {}, {}, {}
+        self._sec = None
+        self._table = None
+        self._row = None
+        self._cell = None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "section":
+            self._sec = a.get("id")
+            self.sections[self._sec] = ""
+        elif tag == "table":
+            self._table = a.get("id") or f"_anon{len(self.tables)}"
+            self.tables[self._table] = []
+        elif tag == "tr" and self._table:
+            self._row = []
+        elif tag in ("td", "th") and self._row is not None:
+            self._cell = []
+        elif tag == "br" and self._cell is not None:
+            self._cell.append("\n")
+        elif tag == "img":
+            self.images[(a.get("id") or "").removeprefix("img-")] = a.get("src", "")
+
+    def handle_endtag(self, tag):
+        if tag in ("td", "th") and self._cell is not None:
+            self._row.append("".join(self._cell).strip())
+            self._cell = None
+        elif tag == "tr" and self._row is not None:
+            if self._table is not None and self._row:
+                self.tables[self._table].append(self._row)
+            self._row = None
+        elif tag == "table":
+            self._table = None
+        elif tag == "section":
+            self._sec = None
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell.append(data)
+        if self._sec is not None:
+            self.sections[self._sec] += data
+
+
+def _parse(path) -> _Doc:
+    d = _Doc()
+    d.feed(Path(path).read_text())
+    return d
+
+
+def _caption(text, table_id):
+    m = re.search(rf'<table[^>]*id="{table_id}"[^>]*><caption>(.*?)</caption>', text)
+    return html.unescape(m.group(1)) if m else ""
+
+
+def _records(doc, table_id):
+    rows = doc.tables[table_id]
+    return [dict(zip(rows[0], r)) for r in rows[1:]]
+
+
+# ----------------------------------------------------------------------------- fixtures
+def _png(path, seed):
+    rng = np.random.default_rng(seed)
+    fig, ax = plt.subplots(figsize=(3, 2))
+    ax.plot(np.cumsum(rng.standard_normal(50)), color="tab:red")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=50)
+    plt.close(fig)
+
+
+def _feats(rng, level, n_t):
+    """One ensemble member's feature dict as ``compute_features`` returns it (only what the writers read)."""
+    return {"envelope_est": level * np.exp(0.3 * rng.standard_normal((2, n_t)))}
+
+
+def _verdict(hyps, disc, *, cause, explained=False):
+    """verdict.json with the keys of ``verdict.run_verdict``."""
+    a4 = disc["discrepancy"]["a4"]
+    keys = ("status", "parameter", "unit", "estimate", "interval", "inside_foreseen_scatter", "foreseen_scatter",
+            "reproduces_discrepancy", "contradictions", "agreements", "notes", "simulations")
+    return {
+        "mission": "VV01",
+        "discrepancy": {"explained": explained, "band_hz": [3.89, 5.09], "flight_peak_deg_s": disc["a4_flight_deg_s"],
+                        "nominal_peak_deg_s": disc["a4_nominal_deg_s"], "ratio": float(np.exp(a4["log_ratio"])),
+                        "observables": disc["discrepancy"]},
+        "hypotheses": {h: {k: r[k] for k in keys} for h, r in hyps.items()},
+        "joint": [],
+        "cause": cause,
+        "extended_model": {"hypotheses": {h: {hyps[h]["parameter"]: hyps[h]["estimate"]} for h in cause}},
+        "gain": {"metric": "mean |log(model median envelope / flight envelope)| of the 4 Hz band on the estimated "
+                           "rate, 15-100 s, both planes",
+                 "nominal": 0.83, "extended": 0.61, "improvement": (0.83 - 0.61) / 0.83,
+                 "coverage_nominal": 0.41, "coverage_extended": 0.62},
+        "evidence_matrix": {h: {k: r["evidence"][k]["evidence"] for k in FEATURES} for h, r in hyps.items()},
+        "summary": "cause: " + " + ".join(cause) if cause else "unexplained by the listed causes",
+    }
+
+
+def _results(tmp_path, *, verdict="cause", elastic=True, truth_ok=True):
+    """A results/VV01 directory with every stage output; returns (results dir, truth path)."""
+    res = tmp_path / "VV01"
+    shutil.copytree(DATA, res)
+    rng = np.random.default_rng(7)
+    n_t = 40
+    t = np.arange(n_t) * 3.0
+    flight = {"t_env": t, "envelope_est": 0.013 * np.exp(0.3 * rng.standard_normal((2, n_t)))}
+    nominal = [_feats(rng, 0.0048, n_t) for _ in range(4)]
+    extended = [_feats(rng, 0.011, n_t) for _ in range(4)]
+    disc = json.loads((res / "discrepancy.json").read_text())
+    nom_summary = {k: tuple(v) for k, v in disc["nominal"].items()}
+    xr.merge([envelope_dataset(flight, {"nominal": nominal}),
+              features_dataset({"nominal": nom_summary}, disc["flight"])]).to_netcdf(res / "reconstruction.nc")
+    ext = envelope_dataset(flight, {"nominal": nominal, "extended": extended})
+    if elastic:
+        tg = np.arange(0.0, 100.0, 0.04)
+        true = 0.01 * np.sin(2 * np.pi * 4.0 * tg)[:, None] * np.array([1.0, 0.7])
+        ext = xr.merge([ext, xr.Dataset(
+            {"elastic_rate_true": (("time_gnc", "plane"), true, {"units": "degree/s"}),
+             "elastic_rate_est": (("time_gnc", "plane"), 0.4 * true, {"units": "degree/s"})},
+            coords={"time_gnc": tg, "plane": ["pitch", "yaw"]})])
+    ext.to_netcdf(res / "extended.nc")
+    hyps = {h: json.loads((res / "hypotheses" / f"{h}.json").read_text()) for h in HYPOTHESES}
+    if verdict == "cause":
+        v = _verdict(hyps, disc, cause=["aeroelastic_wind"])
+    elif verdict == "unexplained":
+        for h in hyps:
+            hyps[h]["status"] = "discarded"
+        v = _verdict(hyps, disc, cause=[])
+    elif verdict == "explained":
+        v = _verdict(hyps, disc, cause=[], explained=True)
+    else:
+        v = None
+    if v is not None:
+        (res / "verdict.json").write_text(json.dumps(v))
+    for name in ("trajectory", "band_4hz", "spectrogram", "tvc_check", "modes", "stabilisation", "nichols",
+                 "cnaphi", "wind_efficiency", "margins"):
+        _png(res / "figures" / f"{name}.png", len(name))
+    xr.Dataset(attrs={"mach1_time": 30.1, "max_q": 62000.0, "max_q_time": 44.1}).to_netcdf(res / "trajectory.nc")
+    sp = res / "spectra.nc"
+    xr.Dataset({"sensor": ("burst", ["ins"]), "plane": ("burst", ["pitch"]), "start": ("burst", [28.0]),
+                "end": ("burst", [33.0]), "peak_time": ("burst", [30.5]), "peak_amplitude": ("burst", [0.013])}
+               ).to_netcdf(sp, group="bursts")
+    xr.Dataset({"ratio_pitch": ("time", [1.2, 1.3]), "ratio_yaw": ("time", [1.1, 1.2]),
+                "ratio_predicted": ("time", [1.0, 1.0])}).to_netcdf(sp, group="ratio", mode="a")
+    tv = {}
+    for p in ("pitch", "yaw"):
+        tv.update({f"gain_ratio_{p}": ("window", [1.0, 1.1]), f"gain_ratio_std_{p}": ("window", [0.1, 0.1]),
+                   f"coherence_{p}": ("window", [0.9, 0.8]), f"phase_difference_{p}": ("window", [0.05, 0.02])})
+    xr.Dataset(tv).to_netcdf(sp, group="tvc_check", mode="a")
+    shape = (2, 3, 4)
+    xr.Dataset({"frequency": (("plane", "mode", "window"), np.full(shape, 4.0)),
+                "frequency_ratio": (("plane", "mode", "window"), np.full(shape, 1.1)),
+                "damping": (("plane", "mode", "window"), np.full(shape, 0.03)),
+                "mac": (("plane", "mode", "window"), np.full(shape, 0.9))},
+               coords={"plane": ["pitch", "yaw"], "mode": [1, 2, 3]}, attrs={"window_s": 10.0}
+               ).to_netcdf(res / "modes.nc")
+    xr.Dataset({"pm_rigid_deg": ("time", [40.0, 33.0], {"units": "degree"}),
+                "gm_low_db": ("time", [18.0, 6.0], {"units": "dB"})},
+               coords={"time": [10.0, 30.0]}).to_netcdf(res / "stability.nc")
+    xr.Dataset({"wind_pitch_meso": ("t", [1.0, -1.0]), "wind_yaw_meso": ("t", [0.5, -0.5])},
+               attrs={"meso_rms_m_s": 1.3, "seed": 2012}).to_netcdf(res / "wind.nc")
+    truth = res / "truth" / "truth.nc"
+    truth.parent.mkdir(exist_ok=True)
+    if truth_ok:
+        xr.Dataset({"rate_est": (("time_gnc", "plane"), np.zeros((3, 2)), {"units": "rad s-1"})},
+                   attrs={"scenario": json.dumps(SCENARIO), "draws": json.dumps(DRAWS),
+                          "telemetry_counts": json.dumps({"lost": {"acc": 0, "gnc": 0, "lins": 1}})}
+                   ).to_netcdf(truth)
+    else:
+        truth.write_bytes(b"not a netcdf file: the report must not open it")
+    return res, truth
+
+
+@pytest.fixture(scope="module")
+def full_report(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("report")
+    res, truth = _results(tmp)
+    out = build(MISSION, res, tmp / "report.html", truth_path=truth, config_path=CONFIG)
+    return res, out, _parse(out), out.read_text()
+
+
+# ----------------------------------------------------------------------------- tests
+def test_every_section_present_in_order_and_non_empty(full_report):
+    _, _, doc, text = full_report
+    assert list(doc.sections) == [s for s, _ in SECTIONS]
+    for sid, body in doc.sections.items():
+        assert len(body.strip()) > 80, f"section {sid} is (nearly) empty"
+    assert "No content for this section" not in text
+    assert NOT_AVAILABLE not in text          # every stage output is there
+
+
+def test_every_figure_present_and_not_blank(full_report):
+    _, _, doc, _ = full_report
+    want = set(FIGURES) | {"hypothesis-fits", "margins-vs-time"}
+    assert want <= set(doc.images), sorted(want - set(doc.images))
+    for fid, src in doc.images.items():
+        assert src.startswith("data:image/png;base64,"), fid
+        img = mpimg.imread(io.BytesIO(base64.b64decode(src.split(",", 1)[1])), format="png")[..., :3]
+        assert img.shape[0] > 50 and img.shape[1] > 50, fid
+        dark = (img.mean(axis=-1) < 0.6).mean()
+        assert dark > 0.002, f"figure {fid} is blank"
+
+
+def test_hypothesis_table_has_the_six_rows(full_report):
+    res, _, doc, _ = full_report
+    rows = _records(doc, "hypotheses")
+    assert [r["hypothesis"].split("\n")[0] for r in rows] == HYPOTHESES
+    verdict = json.loads((res / "verdict.json").read_text())
+    for h, r in zip(HYPOTHESES, rows):
+        d = json.loads((DATA / "hypotheses" / f"{h}.json").read_text())
+        assert r["hypothesis"].split("\n")[1] == d["description"]
+        assert r["fitted value"].startswith(f"{d['parameter']} = {d['estimate']:.4g}")
+        assert f"[{d['interval'][0]:.4g}, {d['interval'][1]:.4g}]" in r["fitted value"]
+        scatter, inside = r["foreseen scatter"].split("\n")
+        assert scatter == d["foreseen_scatter"]
+        assert inside == ("inside" if d["inside_foreseen_scatter"] else "outside")
+        assert r["reproduces the discrepancy"] == ("yes" if d["reproduces_discrepancy"] else "no")
+        status, *reasons = r["status"].split("\n")
+        assert status == verdict["hypotheses"][h]["status"] in ("retained", "discarded")
+        assert reasons and all(x.strip() for x in reasons)
+        for note in d["notes"]:
+            assert note in r["status"]
+        for key in ("agreements", "contradictions"):
+            cell = r[key].split("\n")
+            assert cell == ([f"- {x}" for x in d[key]] or ["none"])
+    # the discarded hypotheses say why: contradictions counted or the fit's note
+    delay = rows[0]["status"]
+    n = len(json.loads((DATA / "hypotheses" / "delay.json").read_text())["contradictions"])
+    assert f"{n} consequences contradict the flight" in delay
+
+
+def test_evidence_matrix_is_the_hypotheses_evidence(full_report):
+    _, _, doc, text = full_report
+    rows = _records(doc, "evidence-matrix")
+    assert list(rows[0])[1:] == HYPOTHESES
+    assert len(rows) == len(FEATURES)
+    for k, r in zip(FEATURES, rows):
+        assert r["feature"].endswith(f"({k})")
+        for h in HYPOTHESES:
+            d = json.loads((DATA / "hypotheses" / f"{h}.json").read_text())
+            assert r[h] == d["evidence"][k]["evidence"]
+    assert "the TVC/INS 4 Hz gain is set by the controller" in text
+
+
+def test_observation_discrepancy_from_files(full_report):
+    _, _, doc, _ = full_report
+    disc = json.loads((DATA / "discrepancy.json").read_text())
+    rows = {r["observable"].split(" ")[0]: r for r in _records(doc, "discrepancy")}
+    assert rows["a4"]["discrepant"] == "yes" and rows["rigid"]["discrepant"] == "no"
+    assert rows["a4"]["flight / nominal"] == f"{np.exp(disc['discrepancy']['a4']['log_ratio']):.3g}"
+    assert rows["a4"]["flight"] == f"{disc['a4_flight_deg_s']:.3g} deg/s"
+    feats = _records(doc, "features-nominal")
+    assert len(feats) == len(FEATURES)
+    zeta = next(r for r in feats if r["feature"].startswith("identified first-mode closed-loop damping"))
+    assert zeta["flight"] == f"{100 * np.exp(disc['flight']['zeta1']):.2f} %"
+
+
+def test_verdict_names_the_cause_extended_model_and_gain(full_report):
+    res, _, doc, text = full_report
+    v = json.loads((res / "verdict.json").read_text())
+    sec = doc.sections["verdict"]
+    est = v["hypotheses"]["aeroelastic_wind"]["estimate"]
+    assert "explained by aeroelastic_wind" in sec and f"meso_rms = {est:.4g} m/s" in sec
+    ext = _records(doc, "extended-model")
+    assert ext == [{"hypothesis": "aeroelastic_wind", "parameter": "meso_rms", "value": f"{est:.4g} m/s"}]
+    gain = {r["model"]: r for r in _records(doc, "gain")}
+    assert gain["nominal"]["envelope error"] == "0.83" and gain["extended"]["envelope error"] == "0.61"
+    assert gain["extended"]["flight inside the 5-95 % band"] == "0.62"
+    assert "Improvement (nominal - extended) / nominal = 26.5 %" in _caption(text, "gain")
+
+
+def test_scorecard_compares_cause_and_values_with_truth(full_report):
+    res, _, doc, _ = full_report
+    v = json.loads((res / "verdict.json").read_text())
+    rows = {r["hypothesis"]: r for r in _records(doc, "scorecard-cause")}
+    assert rows["aeroelastic_wind"]["outcome"] == "found"
+    assert rows["modal_frequency"]["outcome"] == "missed"
+    est = v["hypotheses"]["aeroelastic_wind"]["estimate"]
+    assert rows["aeroelastic_wind"]["true value"] == "1.6 m/s"
+    assert rows["aeroelastic_wind"]["fitted / true"] == f"{est / 1.6:.3g}"
+    values = {r["hypothesis"]: r for r in _records(doc, "scorecard-values")}
+    assert list(values) == HYPOTHESES
+    assert values["backlash"]["truth of the scenario"] == "0.00718 deg"
+    assert values["modal_damping"]["truth of the scenario"] == "0.00612"
+
+
+def test_unexplained_and_nothing_to_explain(tmp_path):
+    res, truth = _results(tmp_path / "u", verdict="unexplained")
+    doc = _parse(build(MISSION, res, tmp_path / "u.html", truth_path=truth, config_path=CONFIG))
+    assert "unexplained by the listed causes" in doc.sections["verdict"]
+    assert "no cause retained, so the extended model is the nominal model" in doc.sections["verdict"]
+    assert all(r["status"].startswith("discarded") for r in _records(doc, "hypotheses"))
+    res, truth = _results(tmp_path / "e", verdict="explained")
+    doc = _parse(build(MISSION, res, tmp_path / "e.html", truth_path=truth, config_path=CONFIG))
+    assert "nothing to explain" in doc.sections["verdict"]
+
+
+def test_truth_never_opened_before_the_verdict(tmp_path):
+    # the truth file is garbage: opening it would fail the build
+    res, truth = _results(tmp_path, verdict=None, truth_ok=False)
+    out = build(MISSION, res, tmp_path / "r.html", truth_path=truth, config_path=CONFIG)
+    doc = _parse(out)
+    assert "the scorecard is written only after the verdict" in doc.sections["scorecard"]
+    assert "truth.nc" not in doc.sections["provenance"]
+    assert f"verdict: {NOT_AVAILABLE}" in doc.sections["verdict"]
+
+
+def test_missing_elastic_rates_and_stale_verdict_are_said(tmp_path):
+    res, truth = _results(tmp_path, elastic=False)
+    v = json.loads((res / "verdict.json").read_text())
+    v["hypotheses"]["delay"]["estimate"] *= 2        # a verdict from another run
+    (res / "verdict.json").write_text(json.dumps(v))
+    doc = _parse(build(MISSION, res, tmp_path / "r.html", truth_path=truth, config_path=CONFIG))
+    assert "Figures 9-10 (elastic rate true vs estimated) are not available" in doc.sections["aeroelastic"]
+    assert "elastic_rate" not in doc.images
+    assert "verdict.json does not match hypotheses/*.json for delay" in doc.sections["hypotheses"]
+    assert "extended" in doc.images                  # Figure 11 still drawn
