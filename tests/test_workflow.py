@@ -14,6 +14,7 @@ import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+N_MISSIONS = len(yaml.safe_load((ROOT / "config/config.yaml").read_text())["missions"])  # per-mission jobs scale
 BIN = Path(sys.executable).parent
 SNAKEMAKE = BIN / "snakemake"
 HYPOTHESES = ["delay", "modal_shape", "modal_frequency", "modal_damping", "backlash", "aeroelastic_wind"]
@@ -96,7 +97,7 @@ def test_dry_run_job_list():
                 "analyse_spectra", "analyse_stability", "reconstruct", "verdict", "report", "archive", "campaign",
                 "all"}
     assert expected <= set(jobs), jobs
-    assert jobs["simulate_hypothesis"] == 6
+    assert jobs["simulate_hypothesis"] == 6 * N_MISSIONS
 
 
 def test_one_mission_not_listed(tmp_path):
@@ -162,7 +163,8 @@ def test_changing_one_hypothesis_reruns_it_verdict_and_report_only(fake_run):
         r = _smk(d, "-n", "-p", env=env)
         out = r.stdout + r.stderr
         jobs = _jobs(out)
-        assert jobs == {"simulate_hypothesis": 1, "verdict": 1, "report": 1, "archive": 1, "campaign": 1,
+        n = N_MISSIONS
+        assert jobs == {"simulate_hypothesis": n, "verdict": n, "report": n, "archive": n, "campaign": 1,
                         "all": 1}, jobs
         assert "postflight hypothesis delay " in out
     finally:
@@ -177,7 +179,7 @@ def test_package_code_change_reruns_its_stage(fake_run):
     try:
         r = _smk(d, "-n", env=env)
         jobs = _jobs(r.stdout + r.stderr)
-        assert jobs.get("analyse_spectra") == 1, jobs
+        assert jobs.get("analyse_spectra") == N_MISSIONS, jobs
         assert "identify_modes" not in jobs and "decode_telemetry" not in jobs
     finally:
         spectral.write_text(original)
