@@ -204,8 +204,12 @@ def _results(tmp_path, *, verdict="cause", elastic=True, truth_ok=True):
                 "mac": (("plane", "mode", "window"), np.full(shape, 0.9))},
                coords={"plane": ["pitch", "yaw"], "mode": [1, 2, 3]}, attrs={"window_s": 10.0}
                ).to_netcdf(res / "modes.nc")
-    xr.Dataset({"pm_rigid_deg": ("time", [40.0, 33.0], {"units": "degree"}),
-                "gm_low_db": ("time", [18.0, 6.0], {"units": "dB"})},
+    xr.Dataset({"pm_rigid_deg": ("time", [40.0, 33.0], {"units": "degree", "long_name": "rigid phase margin"}),
+                "gm_low_db": ("time", [18.0, 6.0], {"units": "dB", "long_name": "low-frequency gain margin"}),
+                "rigid_damping": ("time", [0.7, 0.72], {"units": "1", "long_name": "rigid closed-loop damping"}),
+                "limit_cycle_frequency": (("time", "cycle"), [[0.23, np.nan], [np.nan, np.nan]], {"units": "Hz"}),
+                "limit_cycle_amplitude": (("time", "cycle"), [[0.09, np.nan], [np.nan, np.nan]], {"units": "degree"}),
+                "limit_cycle_stable": (("time", "cycle"), [[1.0, np.nan], [np.nan, np.nan]], {"units": "1"})},
                coords={"time": [10.0, 30.0]}).to_netcdf(res / "stability.nc")
     xr.Dataset({"wind_pitch_meso": ("t", [1.0, -1.0]), "wind_yaw_meso": ("t", [0.5, -0.5])},
                attrs={"meso_rms_m_s": 1.3, "seed": 2012}).to_netcdf(res / "wind.nc")
@@ -253,7 +257,7 @@ def test_every_figure_present_and_not_blank(full_report):
 
 def test_hypothesis_table_has_the_six_rows(full_report):
     res, _, doc, _ = full_report
-    rows = _records(doc, "hypotheses")
+    rows = _records(doc, "hypothesis-table")
     assert [r["hypothesis"].split("\n")[0] for r in rows] == HYPOTHESES
     verdict = json.loads((res / "verdict.json").read_text())
     for h, r in zip(HYPOTHESES, rows):
@@ -339,7 +343,7 @@ def test_unexplained_and_nothing_to_explain(tmp_path):
     doc = _parse(build(MISSION, res, tmp_path / "u.html", truth_path=truth, config_path=CONFIG))
     assert "unexplained by the listed causes" in doc.sections["verdict"]
     assert "no cause retained, so the extended model is the nominal model" in doc.sections["verdict"]
-    assert all(r["status"].startswith("discarded") for r in _records(doc, "hypotheses"))
+    assert all(r["status"].startswith("discarded") for r in _records(doc, "hypothesis-table"))
     res, truth = _results(tmp_path / "e", verdict="explained")
     doc = _parse(build(MISSION, res, tmp_path / "e.html", truth_path=truth, config_path=CONFIG))
     assert "nothing to explain" in doc.sections["verdict"]
@@ -365,3 +369,19 @@ def test_missing_elastic_rates_and_stale_verdict_are_said(tmp_path):
     assert "elastic_rate" not in doc.images
     assert "verdict.json does not match hypotheses/*.json for delay" in doc.sections["hypotheses"]
     assert "extended" in doc.images                  # Figure 11 still drawn
+
+
+def test_html_ids_are_unique(full_report):
+    ids = re.findall(r'\sid="([^"]+)"', full_report[3])
+    dup = sorted({i for i in ids if ids.count(i) > 1})
+    assert not dup, dup
+
+
+def test_control_tables_one_row_per_quantity(full_report):
+    _, _, doc, _ = full_report
+    rows = _records(doc, "margins")
+    assert [r["quantity"] for r in rows] == ["low-frequency gain margin (dB)", "rigid phase margin (deg)"]
+    assert rows[1]["t = 30 s"] == "33"
+    assert _records(doc, "loop-data")[0]["quantity"] == "rigid closed-loop damping (1)"
+    assert _records(doc, "limit-cycles") == [{"time (s)": "10", "frequency (Hz)": "0.23",
+                                              "amplitude at the backlash input (deg)": "0.09", "stable (Loeb)": "yes"}]

@@ -353,6 +353,23 @@ def _modal_section(rep, mission, res: Path) -> None:
     _figure(rep, "stabilisation", res / "figures" / "stabilisation.png", "identify_modes")
 
 
+_MARGINS = ("gm_low_db", "pm_rigid_deg", "delay_margin_s", "gm_high_db", "pm_mode1_deg", "gm_mode1_db", "gm_mode2_db",
+            "gm_mode3_db", "spectral_radius")
+
+
+def _time_table(s, names, tdim="time") -> list:
+    """One row per quantity (its long name and units), one column per analysis time."""
+    times = [f"t = {float(t):g} s" for t in s[tdim].values]
+    rows = []
+    for n in names:
+        da = s[n]
+        label = f"{da.attrs.get('long_name', n)} ({_unit_text(da.attrs.get('units')) or '1'})"
+        for p in (da["plane"].values if "plane" in da.dims else [None]):
+            v = da.sel(plane=p).values if p is not None else da.values
+            rows.append({"quantity": label + (f", {p}" if p is not None else ""), **dict(zip(times, map(float, v)))})
+    return rows
+
+
 def _control_section(rep, res: Path) -> None:
     sec = rep["control"]
     sp = res / "stability.nc"
@@ -360,24 +377,35 @@ def _control_section(rep, res: Path) -> None:
         _missing(sec, "analyse_stability", sp)
         return
     with xr.open_dataset(sp) as s:
-        tdim = "time" if "time" in s.dims else None
-        cols = [n for n in s.data_vars if tdim and s[n].dims == (tdim,) and np.issubdtype(s[n].dtype, np.number)]
-        cols += [n for n in s.data_vars if tdim and set(s[n].dims) == {tdim, "plane"}
-                 and np.issubdtype(s[n].dtype, np.number)]
-        rows = []
-        if tdim:
-            for i, t in enumerate(s[tdim].values):
-                row = {"time (s)": float(t)}
-                for n in cols:
-                    da = s[n]
-                    if "plane" in da.dims:
-                        for p in da["plane"].values:
-                            row[f"{n} {p} ({da.attrs.get('units', '')})"] = float(da.sel(plane=p).values[i])
-                    else:
-                        row[f"{n} ({da.attrs.get('units', '')})"] = float(da.values[i])
+        s = s.load()
+    if "time" in s.dims:
+        scalar = [n for n in s.data_vars if set(s[n].dims) <= {"time", "plane"} and "time" in s[n].dims
+                  and np.issubdtype(s[n].dtype, np.number)]
+        margins = [n for n in _MARGINS if n in scalar]
+        other = [n for n in scalar if n not in margins]
+        if margins:
+            sec.table(_time_table(s, margins), caption="Stability margins of the frozen-time TVC loop vs flight time "
+                                                       "(stability.nc)", id="margins", fmt=".3g")
+        if other:
+            sec.table(_time_table(s, other), caption="Rigid and first-mode closed-loop data vs flight time "
+                                                     "(stability.nc)", id="loop-data", fmt=".3g")
+        if "limit_cycle_frequency" in s:
+            f = s["limit_cycle_frequency"].values
+            rows = []
+            for i, j in zip(*np.nonzero(np.isfinite(f))):
+                row = {"time (s)": float(s["time"].values[i]), "frequency (Hz)": float(f[i, j])}
+                if "limit_cycle_amplitude" in s:
+                    row["amplitude at the backlash input (deg)"] = float(s["limit_cycle_amplitude"].values[i, j])
+                if "limit_cycle_stable" in s:
+                    row["stable (Loeb)"] = bool(s["limit_cycle_stable"].values[i, j] > 0.5)
                 rows.append(row)
-    if rows:
-        sec.table(rows, caption="Stability margins and loop data vs time (stability.nc)", id="margins", fmt=".3g")
+            width = s.attrs.get("backlash_width_deg")
+            cap = ("Backlash limit cycles predicted by the describing function (intersections in the Nichols plots"
+                   + (f", backlash width {width} deg" if width is not None else "") + "; stability.nc)")
+            if rows:
+                sec.table(rows, caption=cap, id="limit-cycles", fmt=".3g")
+            else:
+                sec.paragraph("The describing-function analysis predicts no backlash limit cycle (stability.nc).")
     _figure(rep, "nichols", res / "figures" / "nichols.png", "analyse_stability")
     mp = res / "figures" / "margins.png"
     if mp.is_file():
@@ -532,7 +560,7 @@ def _hypotheses_section(rep, res: Path, verdict) -> dict:
     sec.table(rows, caption="Hypotheses, one row each: fitted value and interval, foreseen scatter (is the fitted "
                             "value inside it), reproduction of the discrepancy, status with its reasons, consequences "
                             "that agree with or contradict the flight (hypotheses/*.json; status from verdict.json)",
-              id="hypotheses", fmt=".3g")
+              id="hypothesis-table", fmt=".3g")
     _fit_figure(sec, final)
     _evidence_matrix(sec, hyps)
     return final
@@ -744,10 +772,10 @@ def _scorecard_section(rep, res: Path, verdict, truth_path, synthetic: bool, hyp
                   caption="Verdict against the scenario's hidden effects (truth.nc, attribute scenario)",
                   id="scorecard-cause")
     match = sorted(effects) == sorted(cause)
-    sec.paragraph(("The named cause matches the hidden effects exactly." if match else
-                   "The named cause does not match the hidden effects exactly.")
-                  + " A hidden effect the analysts' model already accounts for, or that stays inside the foreseen "
-                    "scatter, leaves no discrepancy to explain and is not expected to be named.")
+    sec.paragraph("The named cause matches the hidden effects exactly." if match else
+                  "The named cause does not match the hidden effects exactly. (A hidden effect that stays inside the "
+                  "foreseen scatter, or that the analysts' model already accounts for, may leave no discrepancy to "
+                  "explain.)")
     disc_path = res / "discrepancy.json"
     if "modal_frequency" in effects and disc_path.is_file():
         ident = _json(disc_path).get("identified_f1_ratio")
