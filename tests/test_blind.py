@@ -3,8 +3,8 @@
 Each case draws the hidden effect's size at random (seed printed on failure) from a documented
 range (``RANGES``), and keeps the draw only if the *truth's own signals* show the effect
 clearly (``_visible``: truth 4 Hz true-rate level at least 2x the same flight without the
-effect, or for backlash a rigid-band TVC level at least 2x) - otherwise it redraws (at most
-4 tries).  The truth is written to a separate directory that the analysis never reads:
+effect and below a saturated divergence, or for backlash a rigid-band nozzle level at least 2x)
+- otherwise it redraws in what is left of the range (randomised bisection, ``TRIES`` draws).  The truth is written to a separate directory that the analysis never reads:
 :func:`postflight.pipeline.run_analysis` sees only the telemetry directory and the mission's
 pre-flight model.  Nuisance deviations are on (``nuisance: 1.0``) in every case.
 
@@ -34,11 +34,12 @@ SOUNDING = ROOT / "resources" / "soundings" / "20110522_OUN_12Z.txt"
 # tests/test_blind.py::_visible on seeds 7 and 2012; docs/verdict.md gives the figures)
 RANGES = {
     "aeroelastic_wind": ("meso_rms", 1.4, 2.4),
-    "delay": ("extra_s", 0.045, 0.058),
-    "modal_shape": ("ins_slope_factor", 2.1, 2.7),
-    "modal_frequency": ("factor", 1.26, 1.31),
+    "delay": ("extra_s", 0.04, 0.09),
+    "modal_shape": ("ins_slope_factor", 1.8, 3.5),
+    "modal_frequency": ("factor", 1.2, 1.4),
     "backlash": ("width_deg", 0.06, 0.3),
 }
+TRIES = 7
 FAST = {"hypotheses": {h: {"bounds": b, "grid": 7, "ensemble": 3} for h, b in {
     "delay": [0.0, 0.10], "modal_shape": [1.0, 5.0], "modal_frequency": [0.75, 1.35], "modal_damping": [0.0, 0.008],
     "backlash": [0.0, 0.6], "aeroelastic_wind": [0.0, 4.0]}.items()}}
@@ -100,20 +101,28 @@ def _case(args):
     shutil.rmtree(base_flight)
     kinds = {"none": [], "modal_damping_zero": ["modal_damping"], "wind_backlash": ["aeroelastic_wind", "backlash"]}.get(
         name, [name])
-    for attempt in range(4):
+    # randomised bisection: each draw is uniform in what is left of the range; a draw too weak
+    # to show in the truth (or saturating it) moves the range up (or down)
+    bounds = {k: list(RANGES[k][1:]) for k in kinds if k in RANGES}
+    for attempt in range(TRIES):
         effects = {}
         for k in kinds:
             if k == "modal_damping":
                 effects[k] = {"zeta": 0.0}
             else:
-                p, lo, hi = RANGES[k]
-                effects[k] = {p: float(np.round(rng.uniform(lo, hi), 4))}
+                effects[k] = {RANGES[k][0]: float(np.round(rng.uniform(*bounds[k]), 4))}
         flight, truth = _synth(tmp, seed, effects, f"try{attempt}")
-        if _visible(effects, _truth_levels(truth), base):
+        levels = _truth_levels(truth)
+        if _visible(effects, levels, base):
             break
         shutil.rmtree(flight)
+        too_strong = levels[0] / base[0] > 60.0
+        for k in bounds:
+            v = effects[k][RANGES[k][0]]
+            bounds[k] = [bounds[k][0], v] if too_strong else [v, bounds[k][1]]
     else:
-        return name, seed, effects, None, "effect never visible in the truth"
+        return name, seed, effects, None, "effect never visible in the truth (ratios %.2f, %.2f)" % (
+            levels[0] / base[0], levels[1] / base[1])
     from postflight.pipeline import run_analysis
 
     verdict = run_analysis(MISSION, flight, tmp / "analysis", config_path=ROOT / "config" / "config.yaml",

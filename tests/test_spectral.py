@@ -133,3 +133,15 @@ def test_envelope_correlation_time_of_ou_process():
     assert spectral.envelope_correlation_time(t, e + 3.0) == pytest.approx(tc, rel=0.1)
     smooth = np.exp(-((t - t.mean()) / 600) ** 2)
     assert spectral.envelope_correlation_time(t, smooth) > 50 * tc
+
+
+def test_welch_psd_nan_keeps_axis_layout():
+    """With NaN, the PSD keeps frequency on ``axis`` (regression: it was transposed for axis=0)."""
+    from postflight.spectral import welch_psd
+
+    x = np.random.default_rng(0).standard_normal((4000, 6))
+    _, p_clean = welch_psd(x, 100.0, nperseg=256, axis=0)
+    x[100, 2] = np.nan
+    _, p_nan = welch_psd(x, 100.0, nperseg=256, axis=0)
+    assert p_nan.shape == p_clean.shape == (129, 6)
+    np.testing.assert_allclose(p_nan[:, 0], p_clean[:, 0], rtol=0.2)

@@ -96,9 +96,12 @@ def compare(flight: dict, nominal: dict, hyp: dict, *, zc: float, skip=()) -> tu
     Returns
     -------
     agreements, contradictions : list of str
-    table : dict ``{feature: {...}}`` with the numbers behind each judgement.
+    table : dict ``{feature: {...}}`` with the numbers behind each judgement; ``table["_score"]``
+        is the capped chi-square ``sum(min(z^2, 25))`` of the flight against the model over every
+        judged feature, moved or not: how much of the flight the model leaves unexplained.
     """
     agree, contra, table = [], [], {}
+    score = 0.0
     for k in FEATURES:
         f = flight[k]
         hm, hs, _ = hyp[k]
@@ -113,6 +116,8 @@ def compare(flight: dict, nominal: dict, hyp: dict, *, zc: float, skip=()) -> tu
         z = (f - hm) / s_fl
         row = {"flight": f, "hypothesis": hm, "hypothesis_std": hs, "nominal": nm, "sigma": s_fl, "z": z,
                "moves": bool(moved)}
+        if k not in skip:
+            score += min(z * z, 25.0)
         if k in skip:
             row["evidence"] = "fitted"
         elif not moved:
@@ -126,6 +131,7 @@ def compare(flight: dict, nominal: dict, hyp: dict, *, zc: float, skip=()) -> tu
             contra.append(f"would make the {_PLAIN[k]} {_display(k, hm)} (nominal {_display(k, nm)}); "
                           f"flight {_display(k, f)} ({z:+.1f} sigma)")
         table[k] = row
+    table["_score"] = score
     return agree, contra, table
 
 
@@ -237,7 +243,8 @@ def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summ
         else:
             notes.append(f"best fit does not reproduce the discrepancy: {miss}")
     inside_scatter, scatter_txt = _inside_scatter(ctx, name, estimate)
-    status = "retained" if (reproduces and not contradictions) else "discarded"
+    # "candidate": reproduces without contradiction; the verdict decides among candidates
+    status = "candidate" if (reproduces and not contradictions) else "discarded"
     result = {
         "hypothesis": name, "description": plain, "parameter": param, "unit": unit,
         "estimate": estimate, "interval": interval, "bounds": [lo, hi],
@@ -246,6 +253,7 @@ def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summ
         "discrepant_observables": discrepant, "misfit_log": misfit, "per_observable_fit": per_obs,
         "agreements": agreements, "contradictions": contradictions, "notes": notes, "status": status,
         "simulations": int(len(values) * n_members + n_members), "ensemble": n_members,
+        "misfit_score": float(table.pop("_score")),
         "features": {k: list(v) for k, v in hyp.items()}, "evidence": table,
         "grid": {"values": values.tolist(), **{o: curves[o].tolist() for o in curves}},
     }

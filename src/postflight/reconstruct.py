@@ -4,7 +4,9 @@ The analysts' model is the pre-flight mission model with the post-flight updates
 allow: the trajectory re-fitted to the navigation (``trajectory.nc``), the atmosphere and
 quasi-static wind of the sounding handed over with the telemetry, and (when
 ``analysis.update_modal_frequency``) the identified first-mode frequency.  The unknowable
-stochastic inputs (broadband structural excitation, sensor noise) make it an ensemble.
+stochastic inputs (broadband structural excitation, sensor noise) and the foreseen scatter of
+the model (thrust, mass, aerodynamics, modal data, delay, backlash: the mission's ``scatter``)
+make it an ensemble; every hypothesis is simulated on the same ensemble members.
 
 :class:`AnalysisContext` is shared by the reconstruction, the hypothesis fits and the verdict:
 it holds the flight's features and runs batches of model variants through the simulator.
@@ -122,6 +124,7 @@ class AnalysisContext:
         self.setup = SimulationSetup(self.mission, self.trajectory, self.controller, plant_rate=sim["plant_rate"],
                                      out_rate=sim["out_rate"], t_end=self.mission.q("trajectory", "end_time"))
         self.seed = int(sim["seed"])
+        self.scatter_scale = 1.0  # analysis ensembles sample the mission's foreseen scatter
         a = self.config["analysis"]
         self.halfwidth = a["band_halfwidth"]
         self.rigid_band = tuple(a["rigid_band"])
@@ -173,7 +176,7 @@ class AnalysisContext:
         """Simulator cases: every variant for every ensemble member (common random numbers)."""
         out = []
         winds = {}
-        base_z = self.mission.modal_damping()
+        from .synth import scatter_draw
         for v in variants:
             for s in member_seeds:
                 key = (v.meso_rms, s)
@@ -184,10 +187,16 @@ class AnalysisContext:
                                                       meso_rms=v.meso_rms, rng=rng)
                     else:
                         winds[key] = self.sounding_wind
-                zeta = None if v.zeta1 is None else (v.zeta1, base_z[1], base_z[2])
-                mods = Modifiers(freq=(self.base_freq * v.freq_factor, 1.0, 1.0), slope_ins=(v.slope_factor, 1.0, 1.0),
-                                 zeta=zeta)
-                out.append(Case(modifiers=mods, extra_delay=v.extra_delay, backlash=np.deg2rad(v.backlash_deg),
+                # every member samples the foreseen scatter (common random numbers across variants)
+                d = scatter_draw(self.mission, np.random.default_rng([self.seed, 202, s]), self.scatter_scale)
+                zeta = d["zeta"] if v.zeta1 is None else (v.zeta1, d["zeta"][1], d["zeta"][2])
+                f = d["freq"]
+                sl = d["slope_ins"]
+                mods = Modifiers(thrust=d["thrust"], mass=d["mass"], cna=d["cna"], xcp_shift=d["xcp_shift"],
+                                 freq=(self.base_freq * v.freq_factor * f[0], f[1], f[2]),
+                                 slope_ins=(v.slope_factor * sl[0], sl[1], sl[2]), zeta=zeta)
+                bl = v.backlash_deg if v.backlash_deg > 0 else d["backlash_deg"]
+                out.append(Case(modifiers=mods, extra_delay=v.extra_delay + d["extra_delay"], backlash=np.deg2rad(bl),
                                 wind=winds[key], seed=int(self.seed * 1000 + s)))
         return out
 

@@ -143,14 +143,14 @@ def welch_psd(x, fs, nperseg=None, axis=-1):
     f, _, sxx = signal.spectrogram(x, fs=fs, window="hann", nperseg=nperseg,
                                    noverlap=nperseg // 2, detrend="constant",
                                    scaling="density", axis=axis, mode="psd")
-    # spectrogram puts frequency where axis was and segments last
-    good = np.isfinite(sxx).all(axis=-2 if sxx.ndim > 1 else 0, keepdims=True)
+    # spectrogram puts frequency where axis was and segments last: a segment is good when
+    # it is finite at every frequency (the frequency axis is ``axis`` of the output)
+    fax = axis % x.ndim
+    good = np.isfinite(sxx).all(axis=fax, keepdims=True)
     with np.errstate(invalid="ignore"):
         num = np.where(good, sxx, 0.0).sum(axis=-1)
         den = good.sum(axis=-1)
         pxx = np.where(den > 0, num / np.maximum(den, 1), np.nan)
-    if axis not in (-1, x.ndim - 1):
-        pxx = np.moveaxis(pxx, -1, axis)
     return f, pxx
 
 

@@ -33,7 +33,7 @@ from .telemetry import default_meta, write_telemetry
 from .trajectory import compute_trajectory
 from .wind import lowfreq_perturbation, synthesize_meso, wind_along_trajectory, wind_profile
 
-__all__ = ["load_scenario", "truth_model", "synthesize", "register_cli", "EFFECTS", "wind_input"]
+__all__ = ["load_scenario", "truth_model", "synthesize", "register_cli", "EFFECTS", "wind_input", "scatter_draw"]
 
 log = logging.getLogger(__name__)
 
@@ -75,21 +75,10 @@ def truth_model(mission, scenario: dict):
     draws : dict, the values drawn (for the truth file)
     """
     rng = np.random.default_rng([scenario["seed"], 11])
-    nu = float(scenario["nuisance"])
-    sc = mission.spec["scatter"]
-    u = lambda key: float(rng.uniform(-1, 1) * sc[key]["value"] * nu)  # noqa: E731
-    thrust = 1 + u("thrust")
-    mass = 1 + u("mass")
-    cna = 1 + u("cna")
-    xcp = u("xcp")
-    freq = [1 + u("modal_frequency") for _ in range(3)]
-    slope = [1 + u("modal_slope") for _ in range(3)]
-    zlo, zhi = sc["modal_damping"]["value"]
-    zeta = list(mission.modal_damping())
-    z1 = zeta[0] + nu * (float(rng.uniform(zlo, zhi)) - zeta[0])
-    zeta[0] = z1
-    delay = u("delay") * 0.5 + 0.5 * sc["delay"]["value"] * nu  # within [0, bound]
-    bl = float(rng.uniform(*sc["backlash"]["value"])) * nu
+    d = scatter_draw(mission, rng, float(scenario["nuisance"]))
+    thrust, mass, cna, xcp = d["thrust"], d["mass"], d["cna"], d["xcp_shift"]
+    freq, slope, zeta = list(d["freq"]), list(d["slope_ins"]), list(d["zeta"])
+    delay, bl = d["extra_delay"], d["backlash_deg"]
     eff = scenario.get("effects") or {}
     meso = 0.0
     if "aeroelastic_wind" in eff:
@@ -108,6 +97,29 @@ def truth_model(mission, scenario: dict):
                      slope_ins=tuple(slope))
     draws = {**asdict(mods), "extra_delay_s": delay, "backlash_deg": bl, "meso_rms_m_s": meso}
     return mods, max(delay, 0.0), np.deg2rad(bl), meso, draws
+
+
+def scatter_draw(mission, rng, scale=1.0) -> dict:
+    """One draw of the model inside the mission's foreseen scatter (uniform, bounds x ``scale``).
+
+    Used for the truth's nuisance deviations and for the analysis ensembles, which sample the
+    same foreseen scatter (the analysts know their model only that well).  Returns thrust,
+    mass, cna multipliers, xcp_shift (m), freq and slope_ins (3 multipliers each), zeta (3
+    damping ratios, mode 1 drawn in its range), extra_delay (s, in [0, bound]) and
+    backlash_deg (degree, in the backlash range).
+    """
+    sc = mission.spec["scatter"]
+    u = lambda key: float(rng.uniform(-1, 1) * sc[key]["value"] * scale)  # noqa: E731
+    out = {"thrust": 1 + u("thrust"), "mass": 1 + u("mass"), "cna": 1 + u("cna"), "xcp_shift": u("xcp"),
+           "freq": tuple(1 + u("modal_frequency") for _ in range(3)),
+           "slope_ins": tuple(1 + u("modal_slope") for _ in range(3))}
+    zlo, zhi = sc["modal_damping"]["value"]
+    zeta = list(mission.modal_damping())
+    zeta[0] = zeta[0] + scale * (float(rng.uniform(zlo, zhi)) - zeta[0])
+    out["zeta"] = tuple(zeta)
+    out["extra_delay"] = max(u("delay") * 0.5 + 0.5 * sc["delay"]["value"] * scale, 0.0)
+    out["backlash_deg"] = float(rng.uniform(*sc["backlash"]["value"])) * scale
+    return out
 
 
 def wind_input(mission, trajectory, sounding_ds, setup: SimulationSetup, *, meso_rms=0.0, lowfreq_rms=0.0,

@@ -70,29 +70,38 @@ def gain(flight: dict, feats_nominal: list[dict], feats_extended: list[dict]) ->
 
 
 def decide(ctx: AnalysisContext, results: dict, nominal: dict, disc: dict, n_members: int):
-    """Apply the verdict rules; returns (cause list, joint results, extended Variant or None)."""
+    """Apply the verdict rules; returns (cause list, joint results, extended Variant or None).
+
+    Candidates are the hypotheses that reproduce the discrepancy with no contradiction; the
+    cause is the candidate that leaves the least of the flight unexplained (smallest
+    ``misfit_score`` over every feature, moved or not); the other candidates are marked as
+    discarded alternatives with that reason.  With no candidate, pairs are tested jointly.
+    """
     discrepant = [o for o, d in disc.items() if d["discrepant"]]
     if not discrepant:
         return [], [], None
-    retained = [h for h, r in results.items() if r["status"] == "retained"]
+    cands = [h for h, r in results.items() if r["reproduces_discrepancy"] and not r["contradictions"]]
     joint = []
-    if retained:
-        v = Variant()
-        for h in retained:
-            v = v.merged(variant_for(h, results[h]["estimate"]))
-        return sorted(retained), joint, (v if len(retained) == 1 else None)
-    # pairs: no contradictions, each reproduces part, together all
+    if cands:
+        best = min(cands, key=lambda h: results[h]["misfit_score"])
+        for h in cands:
+            if h != best:
+                results[h]["status"] = "discarded"
+                results[h]["notes"].append(
+                    f"reproduces the discrepancy without contradiction, but leaves more of the flight unexplained than "
+                    f"{best} (misfit score {results[h]['misfit_score']:.1f} vs {results[best]['misfit_score']:.1f})")
+        return [best], joint, variant_for(best, results[best]["estimate"])
     fl = ctx.flight_summary()
     zc = ctx.config["verdict"]["contradiction_sigma"]
     tol = ctx.config["verdict"]["reproduce_tolerance"]
-    cands = [h for h, r in results.items() if not r["contradictions"]]
-    for a, b in itertools.combinations(sorted(cands), 2):
+    passing = []
+    for a, b in itertools.combinations(sorted(results), 2):
         ra, rb = results[a], results[b]
         moved_a = {o for o in discrepant if _moves(ra, o)}
         moved_b = {o for o in discrepant if _moves(rb, o)}
         if not (moved_a | moved_b) >= set(discrepant) or not moved_a or not moved_b or moved_a == moved_b:
             continue
-        # each fitted to the observables it alone moves (or to its best one)
+        # each fitted to the observable it alone moves (or to its own first one)
         oa = sorted(moved_a - moved_b) or sorted(moved_a)
         ob = sorted(moved_b - moved_a) or sorted(moved_b)
         va = variant_for(a, ra["per_observable_fit"][oa[0]])
@@ -102,15 +111,39 @@ def decide(ctx: AnalysisContext, results: dict, nominal: dict, disc: dict, n_mem
         hyp = summarise(feats)
         misfit = {o: float(hyp[PRIMARY[o]][0] - fl[PRIMARY[o]]) for o in discrepant}
         reproduces = all(abs(m) <= tol for m in misfit.values())
-        agree, contra, _ = compare(fl, nominal, hyp, zc=zc, skip={PRIMARY[o] for o in discrepant})
-        entry = {"hypotheses": [a, b], "values": {a: va.__getattribute__(HYPOTHESES[a][2]),
-                                                   b: vb.__getattribute__(HYPOTHESES[b][2])},
+        agree, contra, table = compare(fl, nominal, hyp, zc=zc, skip={PRIMARY[o] for o in discrepant})
+        entry = {"hypotheses": [a, b], "values": {a: getattr(va, HYPOTHESES[a][2]), b: getattr(vb, HYPOTHESES[b][2])},
                  "misfit_log": misfit, "reproduces_discrepancy": reproduces, "contradictions": contra,
-                 "agreements": agree, "status": "retained" if reproduces and not contra else "discarded"}
+                 "agreements": agree, "misfit_score": float(table["_score"]),
+                 "status": "retained" if reproduces and not contra else "discarded"}
         joint.append(entry)
         if entry["status"] == "retained":
-            return [a, b], joint, v
+            passing.append((entry["misfit_score"], [a, b], v))
+    if passing:
+        score, pair, v = min(passing, key=lambda x: x[0])
+        for e in joint:
+            if e["status"] == "retained" and e["hypotheses"] != pair:
+                e["status"] = "discarded"
+        return pair, joint, v
     return [], joint, None
+
+
+def _elastic_rates(ctx, d) -> xr.Dataset:
+    """Elastic (first-mode band) part of the true INS rate and of the estimated rate, one member (Figures 9-10)."""
+    from .spectral import bandpass
+
+    tg = d.time_gnc.values
+    lo, hi = 2.5, 7.0
+    fs_fast = 1.0 / float(np.median(np.diff(d.time.values)))
+    true = np.stack([np.interp(tg, d.time.values, bandpass(np.rad2deg(d.rate_ins_true.values[:, p]), fs_fast, lo, hi))
+                     for p in range(2)], axis=-1)
+    est = np.stack([bandpass(np.rad2deg(d.rate_est.values[:, p]), 1.0 / ctx.controller.dt, lo, hi) for p in range(2)],
+                   axis=-1)
+    cu = lambda ln: {"units": "degree/s", "long_name": ln}  # noqa: E731
+    return xr.Dataset({"elastic_rate_true": (("time_gnc", "plane"), true, cu("elastic rate at the INS, true (2.5-7 Hz)")),
+                       "elastic_rate_est": (("time_gnc", "plane"), est, cu("elastic part of the on-board estimated rate (2.5-7 Hz)"))},
+                      coords={"time_gnc": ("time_gnc", tg, {"units": "s", "long_name": "time from lift-off"}),
+                              "plane": ("plane", ["pitch", "yaw"], {"units": "1", "long_name": "plane"})})
 
 
 def _moves(result, obs) -> bool:
@@ -129,22 +162,19 @@ def run_verdict(ctx: AnalysisContext, hypothesis_paths, out_json, out_nc, extend
     nominal = summarise(nominal_feats)
     disc = discrepancy(ctx, nominal)
     cause, joint, ext_variant = decide(ctx, results, nominal, disc, n_members)
-    if cause and ext_variant is None:  # several alternatives retained: extend with the best reproducing one
-        best = min(cause, key=lambda h: sum(abs(x) for x in results[h]["misfit_log"].values()))
-        ext_variant = variant_for(best, results[best]["estimate"])
     explained = not any(d["discrepant"] for d in disc.values())
-    if ext_variant is not None:
-        ext_feats = ctx.run([ext_variant], n_members, identify=False)[0]
-    else:
-        ext_feats = nominal_feats
+    run_variant = ext_variant if ext_variant is not None else Variant()
+    ext_feats, ext_ds = ctx.run([run_variant], n_members, identify=False, keep_dataset=True)
+    ext_feats = ext_feats[0]
     g = gain(ctx.flight, nominal_feats, ext_feats)
     fl = ctx.flight_summary()
     a4 = disc["a4"]
     extended = {}
     if ext_variant is not None:
-        for h in (cause or []):
-            field_ = HYPOTHESES[h][2]
-            extended[h] = {HYPOTHESES[h][0]: float(getattr(ext_variant, field_))}
+        for h in cause:
+            extended[h] = {HYPOTHESES[h][0]: float(getattr(ext_variant, HYPOTHESES[h][2]))}
+    for h, r in results.items():  # the verdict's word is final on status
+        r["status"] = "retained" if h in cause else "discarded"
     verdict = {
         "mission": ctx.mission.name,
         "discrepancy": {
@@ -156,7 +186,7 @@ def run_verdict(ctx: AnalysisContext, hypothesis_paths, out_json, out_nc, extend
         },
         "hypotheses": {h: {k: r[k] for k in ("status", "parameter", "unit", "estimate", "interval", "inside_foreseen_scatter",
                                             "foreseen_scatter", "reproduces_discrepancy", "contradictions", "agreements",
-                                            "notes", "simulations")}
+                                            "notes", "simulations", "misfit_score")}
                        for h, r in results.items()},
         "joint": joint,
         "cause": cause,
@@ -173,6 +203,7 @@ def run_verdict(ctx: AnalysisContext, hypothesis_paths, out_json, out_nc, extend
     write_json(verdict, out_json)
     inputs = [ctx.mission_path, ctx.level1_path, ctx.trajectory_path, ctx.sounding_path] + list(hypothesis_paths)
     env = envelope_dataset(ctx.flight, {"nominal": nominal_feats, "extended": ext_feats})
+    env = xr.merge([env, _elastic_rates(ctx, ext_ds.isel(case=0))])
     env.attrs["verdict"] = json.dumps({k: verdict[k] for k in ("cause", "summary")})
     write_dataset(env, extended_nc, title=f"{ctx.mission.name} flight vs nominal vs extended model",
                   source="postflight verdict", config=ctx.config, inputs=inputs)
