@@ -13,7 +13,7 @@ analysis:
   phases: [[0.0, 20.0], [20.0, 45.0], [45.0, 70.0], [70.0, 100.0], [100.0, 115.0]]  # s, flight phases
   modal_window: 10.0        # s, sliding-window length of the modal identification
   modal_overlap: 0.5        # 1, overlap of consecutive windows
-  update_modal_frequency: false  # reconstruction uses identified first-mode frequency when true
+  update_modal_frequency: true   # hypotheses (but the frequency one) run on the identified first-mode frequency
 
 hypotheses:
   delay: {bounds: [0.0, 0.10], grid: 11, ensemble: 4}

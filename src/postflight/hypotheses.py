@@ -173,8 +173,16 @@ def _per_observable(values, curves, targets, obs):
     return float(v[int(np.nanargmin(np.abs(g)))])
 
 
-def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summary: dict):
-    """Fit, simulate and judge one hypothesis. Returns (result dict, fitted-model features, grid dataset)."""
+def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summary: dict, updated_summary=None):
+    """Fit, simulate and judge one hypothesis. Returns (result dict, fitted-model features, grid dataset).
+
+    ``nominal_summary`` (pre-flight FEM frequency) states the discrepancy.  Every hypothesis
+    but ``modal_frequency`` is simulated on the updated model (identified first-mode
+    frequency) and its consequences are judged against ``updated_summary``; the frequency
+    hypothesis's parameter is relative to the FEM and is judged against the nominal.
+    """
+    base = "fem" if name == "modal_frequency" else "updated"
+    reference = nominal_summary if (base == "fem" or updated_summary is None) else updated_summary
     param, unit, _, scatter_key, plain = HYPOTHESES[name]
     lo, hi = map(float, settings["bounds"])
     n_members = int(settings["ensemble"])
@@ -186,7 +194,7 @@ def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summ
     targets = {o: fl[PRIMARY[o]] for o in PRIMARY}
     # pass 1: grid
     grid = np.linspace(lo, hi, int(settings["grid"]))
-    feats1 = ctx.run([variant_for(name, v) for v in grid], n_members)
+    feats1 = ctx.run([variant_for(name, v) for v in grid], n_members, base=base)
     curves1 = _curves(feats1)
     best, _ = _best(grid, curves1, targets, fit_obs)
     values = grid.copy()
@@ -207,7 +215,7 @@ def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summ
         new = new[~np.isin(np.round(new, 12), np.round(values, 12))]
         if new.size == 0:
             break
-        feats_new = ctx.run([variant_for(name, v) for v in new], n_members)
+        feats_new = ctx.run([variant_for(name, v) for v in new], n_members, base=base)
         values = np.concatenate([values, new])
         feats_all = feats_all + list(feats_new)
         order = np.argsort(values)
@@ -226,14 +234,14 @@ def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summ
     inside = values[cost <= max(cost.min(), 0) + len(fit_obs) * sig**2]
     interval = [float(inside.min()), float(inside.max())] if inside.size else [estimate, estimate]
     # the fitted model, with the modal identification
-    fitted = ctx.run([variant_for(name, estimate)], n_members, identify=True)[0]
+    fitted = ctx.run([variant_for(name, estimate)], n_members, identify=True, base=base)[0]
     hyp = summarise(fitted)
     misfit = {o: float(hyp[PRIMARY[o]][0] - targets[o]) for o in PRIMARY}
     tol = vc["reproduce_tolerance"]
     reproduced = [o for o in discrepant if abs(misfit[o]) <= tol]
     reproduces = bool(discrepant) and len(reproduced) == len(discrepant)
     skip = {PRIMARY[o] for o in discrepant}
-    agreements, contradictions, table = compare(fl, nominal_summary, hyp, zc=vc["contradiction_sigma"], skip=skip)
+    agreements, contradictions, table = compare(fl, reference, hyp, zc=vc["contradiction_sigma"], skip=skip)
     notes = []
     at_bound = estimate in (lo, hi)
     if discrepant and not reproduces:
@@ -246,7 +254,7 @@ def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summ
     # "candidate": reproduces without contradiction; the verdict decides among candidates
     status = "candidate" if (reproduces and not contradictions) else "discarded"
     result = {
-        "hypothesis": name, "description": plain, "parameter": param, "unit": unit,
+        "hypothesis": name, "description": plain, "parameter": param, "unit": unit, "model_base": base,
         "estimate": estimate, "interval": interval, "bounds": [lo, hi],
         "inside_foreseen_scatter": inside_scatter, "foreseen_scatter": scatter_txt,
         "reproduces_discrepancy": reproduces, "reproduced_observables": reproduced,
@@ -301,11 +309,11 @@ def _write(ctx, name, result, fitted, out_nc, summary_json, nominal_feats):
     write_json(result, summary_json)
 
 
-def _nominal_summary(reconstruction_nc) -> dict:
+def _nominal_summary(reconstruction_nc, model="nominal") -> dict:
     with xr.open_dataset(reconstruction_nc) as ds:
         out = {}
         for k in FEATURES:
-            out[k] = (float(ds[f"{k}_mean"].sel(model="nominal")), float(ds[f"{k}_std"].sel(model="nominal")), 0)
+            out[k] = (float(ds[f"{k}_mean"].sel(model=model)), float(ds[f"{k}_std"].sel(model=model)), 0)
     return out
 
 
@@ -316,7 +324,8 @@ def _cmd_hypothesis(a) -> int:
         raise ConfigError(f"hypothesis {a.name!r}: expected one of {', '.join(HYPOTHESES)}")
     ctx = AnalysisContext(a.mission, a.level1, a.trajectory, a.sounding, a.modes, a.config)
     nominal = _nominal_summary(a.reconstruction)
-    result, fitted, _ = fit_hypothesis(ctx, a.name, ctx.config["hypotheses"][a.name], nominal)
+    updated = _nominal_summary(a.reconstruction, "updated")
+    result, fitted, _ = fit_hypothesis(ctx, a.name, ctx.config["hypotheses"][a.name], nominal, updated)
     _write(ctx, a.name, result, fitted, a.out, a.summary, None)
     return 0
 

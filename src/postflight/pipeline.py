@@ -72,10 +72,11 @@ def run_analysis(mission_path, telemetry_dir, workdir, *, config_path="config/co
     from .hypotheses import _nominal_summary
 
     nominal = _nominal_summary(w / "reconstruction.nc")
+    updated = _nominal_summary(w / "reconstruction.nc", "updated")
     paths = []
     (w / "hypotheses").mkdir(exist_ok=True)
     for h in HYPOTHESES:
-        res, fitted, _ = fit_hypothesis(ctx, h, cfg["hypotheses"][h], nominal)
+        res, fitted, _ = fit_hypothesis(ctx, h, cfg["hypotheses"][h], nominal, updated)
         out = w / "hypotheses" / f"{h}.json"
         _write(ctx, h, res, fitted, w / "hypotheses" / f"{h}.nc", out, None)
         paths.append(out)

@@ -38,6 +38,7 @@ log = logging.getLogger(__name__)
 # The observables the discrepancy is stated in (log amplitudes).
 PRIMARY = {"a4": "a4_est", "rigid": "rigid_tvc_tail"}
 # Estimator / model-error floors of the feature uncertainties (log for LOG_FEATURES).
+FREQ_UPDATE_SCATTER = 0.02  # 1, residual uncertainty of the identified first-mode frequency
 FLOORS = {"a4_est": 0.12, "a4_lins": 0.12, "corr_time": 0.25, "ins_lins_ratio": 0.1, "f1_ratio": 0.01,
           "zeta1": 0.2, "rigid_tvc_tail": 0.15, "rigid_att_tail": 0.15, "rigid_line": 0.3,
           "tvc_ins_gain": 0.1, "tvc_ins_phase": 10.0}
@@ -129,7 +130,10 @@ class AnalysisContext:
         self.halfwidth = a["band_halfwidth"]
         self.rigid_band = tuple(a["rigid_band"])
         self.f1_ratio_identified = self._identified_ratio()
-        self.base_freq = self.f1_ratio_identified if (a["update_modal_frequency"] and np.isfinite(self.f1_ratio_identified)) else 1.0
+        # post-flight update the data allow: the identified first-mode frequency (its residual
+        # uncertainty, FREQ_UPDATE_SCATTER, replaces the foreseen +-10 % frequency scatter)
+        self.updated = bool(a["update_modal_frequency"] and np.isfinite(self.f1_ratio_identified))
+        self.base_freq = self.f1_ratio_identified if self.updated else 1.0
         from .synth import wind_input
 
         self._wind_input = wind_input
@@ -172,8 +176,14 @@ class AnalysisContext:
         return {k: float(_stat(self.flight[k], k)) for k in FEATURES}
 
     # ---------------------------------------------------------------- simulations
-    def cases(self, variants: list[Variant], member_seeds: list[int]) -> list[Case]:
-        """Simulator cases: every variant for every ensemble member (common random numbers)."""
+    def cases(self, variants: list[Variant], member_seeds: list[int], base: str = "updated") -> list[Case]:
+        """Simulator cases: every variant for every ensemble member (common random numbers).
+
+        ``base="updated"``: the analysts' model with the post-flight updates (identified
+        first-mode frequency); ``base="fem"``: the pre-flight FEM frequency and its foreseen
+        scatter (the nominal reconstruction that states the discrepancy, and the frequency
+        hypothesis, whose parameter is relative to the FEM).
+        """
         out = []
         winds = {}
         from .synth import scatter_draw
@@ -190,25 +200,29 @@ class AnalysisContext:
                 # every member samples the foreseen scatter (common random numbers across variants)
                 d = scatter_draw(self.mission, np.random.default_rng([self.seed, 202, s]), self.scatter_scale)
                 zeta = d["zeta"] if v.zeta1 is None else (v.zeta1, d["zeta"][1], d["zeta"][2])
-                f = d["freq"]
+                f = list(d["freq"])
+                if base == "updated" and self.updated:
+                    u = np.random.default_rng([self.seed, 203, s]).uniform(-1, 1)
+                    f[0] = self.base_freq * (1 + FREQ_UPDATE_SCATTER * u)
                 sl = d["slope_ins"]
                 mods = Modifiers(thrust=d["thrust"], mass=d["mass"], cna=d["cna"], xcp_shift=d["xcp_shift"],
-                                 freq=(self.base_freq * v.freq_factor * f[0], f[1], f[2]),
+                                 freq=(v.freq_factor * f[0], f[1], f[2]),
                                  slope_ins=(v.slope_factor * sl[0], sl[1], sl[2]), zeta=zeta)
                 bl = v.backlash_deg if v.backlash_deg > 0 else d["backlash_deg"]
                 out.append(Case(modifiers=mods, extra_delay=v.extra_delay + d["extra_delay"], backlash=np.deg2rad(bl),
                                 wind=winds[key], seed=int(self.seed * 1000 + s)))
         return out
 
-    def run(self, variants: list[Variant], n_members: int, *, identify=False, keep_dataset=False):
+    def run(self, variants: list[Variant], n_members: int, *, identify=False, keep_dataset=False, base="updated"):
         """Simulate ``variants`` x ``n_members`` and return per-variant feature lists (and the dataset)."""
         members = list(range(n_members))
-        cases = self.cases(variants, members)
+        cases = self.cases(variants, members, base)
         ds = simulate(self.setup, cases)
         views = simulation_views(ds)
         feats = []
         for i, v in enumerate(variants):
-            track = lambda t, v=v: self.base_freq * v.freq_factor * self.f1_fem(t)  # noqa: E731
+            k = self.base_freq if (base == "updated" and self.updated) else 1.0
+            track = lambda t, v=v, k=k: k * v.freq_factor * self.f1_fem(t)  # noqa: E731
             fl = [compute_features(views[i * n_members + j], track, self.f1_fem, halfwidth=self.halfwidth,
                                    rigid_band=self.rigid_band, identify=identify) for j in range(n_members)]
             feats.append(fl)
@@ -262,12 +276,14 @@ def reconstruct(ctx: AnalysisContext, out_nc, summary_json, n_members=8):
     """Run the nominal ensemble, write ``reconstruction.nc`` and the discrepancy summary."""
     from .provenance import write_dataset, write_json
 
-    feats = ctx.run([Variant()], n_members, identify=True)[0]
+    feats = ctx.run([Variant()], n_members, identify=True, base="fem")[0]
     nom = summarise(feats)
+    feats_u = ctx.run([Variant()], n_members, identify=True, base="updated")[0]
+    upd = summarise(feats_u)
     disc = discrepancy(ctx, nom)
     fl = ctx.flight_summary()
-    env = envelope_dataset(ctx.flight, {"nominal": feats})
-    ft = features_dataset({"nominal": nom}, fl)
+    env = envelope_dataset(ctx.flight, {"nominal": feats, "updated": feats_u})
+    ft = features_dataset({"nominal": nom, "updated": upd}, fl)
     ds = xr.merge([env, ft])
     ds.attrs["discrepancy"] = json.dumps(disc, sort_keys=True)
     inputs = [ctx.mission_path, ctx.level1_path, ctx.trajectory_path, ctx.sounding_path]
@@ -275,6 +291,7 @@ def reconstruct(ctx: AnalysisContext, out_nc, summary_json, n_members=8):
                   source="postflight reconstruct", config=ctx.config, inputs=inputs)
     summary = {"mission": ctx.mission.name, "members": n_members, "discrepancy": disc,
                "flight": fl, "nominal": {k: list(v) for k, v in nom.items()},
+               "updated": {k: list(v) for k, v in upd.items()}, "frequency_update": ctx.updated,
                "identified_f1_ratio": ctx.f1_ratio_identified, "frames_bridged": int(ctx.flight["gaps"]),
                "a4_flight_deg_s": float(np.exp(fl["a4_est"])), "a4_nominal_deg_s": float(np.exp(nom["a4_est"][0]))}
     write_json(summary, summary_json)

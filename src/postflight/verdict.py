@@ -10,7 +10,9 @@ Rules (documented in docs/verdict.md):
 * when no single hypothesis is retained, pairs of hypotheses without contradictions that each
   reproduce part of the discrepancy are simulated jointly, each at its fit to the observables
   the other leaves unexplained; a pair is retained on the same rule;
-* the extended model is the nominal model plus the retained cause(s) at their fitted values
+* hypotheses other than the first-mode frequency are simulated on the updated model (the
+  identified first-mode frequency, a post-flight update the data allow);
+* the extended model is the (updated) nominal model plus the retained cause(s) at their fitted values
   (an ensemble); the gain is measured on the 4 Hz envelope of the estimated rate over the
   flight (mean absolute log error against the flight, nominal vs extended) and on the
   fraction of the flight's envelope inside the ensemble's 5-95 % band.
@@ -69,7 +71,7 @@ def gain(flight: dict, feats_nominal: list[dict], feats_extended: list[dict]) ->
             "coverage_nominal": nom_in, "coverage_extended": ext_in}
 
 
-def decide(ctx: AnalysisContext, results: dict, nominal: dict, disc: dict, n_members: int):
+def decide(ctx: AnalysisContext, results: dict, nominal: dict, disc: dict, n_members: int, updated=None):
     """Apply the verdict rules; returns (cause list, joint results, extended Variant or None).
 
     Candidates are the hypotheses that reproduce the discrepancy with no contradiction; the
@@ -107,11 +109,13 @@ def decide(ctx: AnalysisContext, results: dict, nominal: dict, disc: dict, n_mem
         va = variant_for(a, ra["per_observable_fit"][oa[0]])
         vb = variant_for(b, rb["per_observable_fit"][ob[0]])
         v = va.merged(vb)
-        feats = ctx.run([v], n_members, identify=True)[0]
+        pair_base = "fem" if "modal_frequency" in (a, b) else "updated"
+        feats = ctx.run([v], n_members, identify=True, base=pair_base)[0]
         hyp = summarise(feats)
         misfit = {o: float(hyp[PRIMARY[o]][0] - fl[PRIMARY[o]]) for o in discrepant}
         reproduces = all(abs(m) <= tol for m in misfit.values())
-        agree, contra, table = compare(fl, nominal, hyp, zc=zc, skip={PRIMARY[o] for o in discrepant})
+        ref = nominal if pair_base == "fem" or updated is None else updated
+        agree, contra, table = compare(fl, ref, hyp, zc=zc, skip={PRIMARY[o] for o in discrepant})
         entry = {"hypotheses": [a, b], "values": {a: getattr(va, HYPOTHESES[a][2]), b: getattr(vb, HYPOTHESES[b][2])},
                  "misfit_log": misfit, "reproduces_discrepancy": reproduces, "contradictions": contra,
                  "agreements": agree, "misfit_score": float(table["_score"]),
@@ -158,13 +162,15 @@ def run_verdict(ctx: AnalysisContext, hypothesis_paths, out_json, out_nc, extend
     from .provenance import write_dataset, write_json
 
     results = _load(hypothesis_paths)
-    nominal_feats = ctx.run([Variant()], n_members, identify=False)[0]
+    nominal_feats = ctx.run([Variant()], n_members, identify=False, base="fem")[0]
     nominal = summarise(nominal_feats)
     disc = discrepancy(ctx, nominal)
-    cause, joint, ext_variant = decide(ctx, results, nominal, disc, n_members)
+    updated = summarise(ctx.run([Variant()], n_members, identify=True, base="updated")[0]) if ctx.updated else None
+    cause, joint, ext_variant = decide(ctx, results, nominal, disc, n_members, updated)
     explained = not any(d["discrepant"] for d in disc.values())
     run_variant = ext_variant if ext_variant is not None else Variant()
-    ext_feats, ext_ds = ctx.run([run_variant], n_members, identify=False, keep_dataset=True)
+    ext_base = "fem" if cause == ["modal_frequency"] else "updated"
+    ext_feats, ext_ds = ctx.run([run_variant], n_members, identify=False, keep_dataset=True, base=ext_base)
     ext_feats = ext_feats[0]
     g = gain(ctx.flight, nominal_feats, ext_feats)
     fl = ctx.flight_summary()
