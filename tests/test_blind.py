@@ -40,7 +40,7 @@ RANGES = {
     "backlash": ("width_deg", 0.06, 0.3),
 }
 TRIES = 7
-FAST = {"hypotheses": {h: {"bounds": b, "grid": 7, "ensemble": 3} for h, b in {
+FAST = {"hypotheses": {h: {"bounds": b, "grid": 6, "ensemble": 3} for h, b in {
     "delay": [0.0, 0.10], "modal_shape": [1.0, 5.0], "modal_frequency": [0.75, 1.35], "modal_damping": [0.0, 0.008],
     "backlash": [0.0, 0.6], "aeroelastic_wind": [0.0, 4.0]}.items()}}
 
@@ -126,7 +126,7 @@ def _case(args):
     from postflight.pipeline import run_analysis
 
     verdict = run_analysis(MISSION, flight, tmp / "analysis", config_path=ROOT / "config" / "config.yaml",
-                           overrides=None if full else FAST, members=None if full else 4)
+                           overrides=None if full else FAST, members=None if full else 3)
     return name, seed, effects, verdict["cause"], verdict["summary"]
 
 

@@ -38,7 +38,9 @@ from .features import FEATURES, LOG_FEATURES, UNITS
 from .reconstruct import (FLOORS, PRIMARY, AnalysisContext, Variant, add_context_args, discrepancy, envelope_dataset,
                           features_dataset, summarise)
 
-__all__ = ["HYPOTHESES", "variant_for", "fit_hypothesis", "compare", "register_cli"]
+__all__ = ["HYPOTHESES", "variant_for", "fit_hypothesis", "compare", "register_cli", "ZERO_DAMPING"]
+
+ZERO_DAMPING = 5e-4  # 1: a fitted structural damping at or below this "needs zero damping"
 
 log = logging.getLogger(__name__)
 
@@ -250,14 +252,22 @@ def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summ
             notes.append(f"cannot reach the discrepancy within the bounds [{lo:g}, {hi:g}] {unit}: {miss}")
         else:
             notes.append(f"best fit does not reproduce the discrepancy: {miss}")
+    credible = True
+    if name == "modal_damping" and estimate <= ZERO_DAMPING:
+        # a built-up structure always dissipates (joints, materials): a fit that needs the
+        # structural damping at zero asks for the physically impossible (paper 4.4)
+        credible = False
+        fem = float(ctx.mission.modal_damping()[0])
+        notes.append(f"needs zero structural damping (fit {estimate:.4f}); a real structure has damping - "
+                     f"FEM and tests give {100 * fem:.1f} %")
     inside_scatter, scatter_txt = _inside_scatter(ctx, name, estimate)
     # "candidate": reproduces without contradiction; the verdict decides among candidates
-    status = "candidate" if (reproduces and not contradictions) else "discarded"
+    status = "candidate" if (reproduces and not contradictions and credible) else "discarded"
     result = {
         "hypothesis": name, "description": plain, "parameter": param, "unit": unit, "model_base": base,
         "estimate": estimate, "interval": interval, "bounds": [lo, hi],
         "inside_foreseen_scatter": inside_scatter, "foreseen_scatter": scatter_txt,
-        "reproduces_discrepancy": reproduces, "reproduced_observables": reproduced,
+        "reproduces_discrepancy": reproduces, "reproduced_observables": reproduced, "physically_credible": credible,
         "discrepant_observables": discrepant, "misfit_log": misfit, "per_observable_fit": per_obs,
         "agreements": agreements, "contradictions": contradictions, "notes": notes, "status": status,
         "simulations": int(len(values) * n_members + n_members), "ensemble": n_members,

@@ -82,7 +82,8 @@ def decide(ctx: AnalysisContext, results: dict, nominal: dict, disc: dict, n_mem
     discrepant = [o for o, d in disc.items() if d["discrepant"]]
     if not discrepant:
         return [], [], None
-    cands = [h for h, r in results.items() if r["reproduces_discrepancy"] and not r["contradictions"]]
+    cands = [h for h, r in results.items()
+             if r["reproduces_discrepancy"] and not r["contradictions"] and r.get("physically_credible", True)]
     joint = []
     if cands:
         best = min(cands, key=lambda h: results[h]["misfit_score"])
