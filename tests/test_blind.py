@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import json
+import multiprocessing
 import os
 import shutil
 from pathlib import Path
@@ -138,7 +139,8 @@ EXPECTED = {"none": [], "wind_backlash": ["aeroelastic_wind", "backlash"]}
 def _run_all(tmp_path, full):
     base_seed = int(os.environ.get("POSTFLIGHT_BLIND_SEED", "20120213"))
     jobs = [(c, base_seed + 97 * i, str(tmp_path), full) for i, c in enumerate(CASES)]
-    with cf.ProcessPoolExecutor(max_workers=2) as ex:
+    # "spawn": the workers start clean (forking after numba's threading layer started can hang)
+    with cf.ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as ex:
         return list(ex.map(_case, jobs))
 
 
