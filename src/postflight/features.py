@@ -204,8 +204,8 @@ def compute_features(view: dict, f1_track, f1_fem, *, halfwidth=0.6, rigid_band=
             tr = spectral.transfer_at(tg[wg], view["rate_est"][p][wg], view["tvc"][p][wg], fsg, f1_track(tg[wg]),
                                       2.0 * halfwidth, window_s=10.0)
             out["tvc_ins_gain"][p] = float(np.nanmedian(tr.gain))
-            out["tvc_ins_phase"][p] = float(np.degrees(np.angle(np.nanmean(np.exp(1j * np.deg2rad(tr.phase)))))) \
-                if np.nanmax(np.abs(tr.phase)) > 2 * np.pi else float(np.degrees(np.angle(np.nanmean(np.exp(1j * tr.phase)))))
+            # circular mean of the window phases (rad, per TransferResult), reported in degrees
+            out["tvc_ins_phase"][p] = float(np.degrees(np.angle(np.nanmean(np.exp(1j * tr.phase)))))
         except (ValueError, IndexError) as e:  # too short or incoherent: leave NaN, say so
             log.info("TVC transfer not computed: %s", e)
         if identify:

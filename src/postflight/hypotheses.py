@@ -300,7 +300,7 @@ def _inside_scatter(ctx, name, value):
     return bool(0.0 <= value <= 1.6), "1.1-1.6 m/s measured on 1-s radiosondes (issue 2); model value " + str(rng["value"])
 
 
-def _write(ctx, name, result, fitted, out_nc, summary_json, nominal_feats):
+def _write(ctx, name, result, fitted, out_nc, summary_json):
     from .provenance import write_dataset, write_json
 
     env = envelope_dataset(ctx.flight, {"hypothesis": fitted})
@@ -336,7 +336,7 @@ def _cmd_hypothesis(a) -> int:
     nominal = _nominal_summary(a.reconstruction)
     updated = _nominal_summary(a.reconstruction, "updated")
     result, fitted, _ = fit_hypothesis(ctx, a.name, ctx.config["hypotheses"][a.name], nominal, updated)
-    _write(ctx, a.name, result, fitted, a.out, a.summary, None)
+    _write(ctx, a.name, result, fitted, a.out, a.summary)
     return 0
 
 

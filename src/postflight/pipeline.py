@@ -78,6 +78,6 @@ def run_analysis(mission_path, telemetry_dir, workdir, *, config_path="config/co
     for h in HYPOTHESES:
         res, fitted, _ = fit_hypothesis(ctx, h, cfg["hypotheses"][h], nominal, updated)
         out = w / "hypotheses" / f"{h}.json"
-        _write(ctx, h, res, fitted, w / "hypotheses" / f"{h}.nc", out, None)
+        _write(ctx, h, res, fitted, w / "hypotheses" / f"{h}.nc", out)
         paths.append(out)
     return run_verdict(ctx, paths, w / "verdict.json", w / "verdict.nc", w / "extended.nc", n_members=n)

@@ -363,7 +363,7 @@ def _to_dataset(setup, cases, out_fast, out_gnc, nacc, output_noise):
         # anti-aliased decimation of the sensor's own rate would give
         for i, cs in enumerate(cases):
             rng = np.random.default_rng([cs.seed, 2])
-            s_l = np.deg2rad(m.q("sensors", "lins_rate_noise")) if False else m.q("sensors", "lins_rate_noise")
+            s_l = m.q("sensors", "lins_rate_noise")  # rad/s (the mission gives degree/s)
             s_l *= np.sqrt(min(1.0, setup.out_rate / m.spec["sensors"]["lins_sample_rate"]["value"]))
             lins[i] += rng.standard_normal(lins[i].shape) * s_l
             s_a = m.q("sensors", "accelerometer_noise") * np.sqrt(
