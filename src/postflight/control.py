@@ -133,8 +133,16 @@ class Controller:
         return float(np.exp(-2 * np.pi * self.rate_cutoff * self.dt))
 
     def filter_coefficients(self, f1):
-        """Discrete bending-filter (b, a) at FEM first-mode frequency ``f1`` (Hz)."""
-        return self.bending.discrete(float(f1), self.dt)
+        """Discrete bending-filter (b, a) at FEM first-mode frequency ``f1`` (Hz).
+
+        Memoised per controller (the design is a pure function of ``f1``); copies are returned.
+        """
+        key = float(f1)
+        cache = self.__dict__.setdefault("_filter_cache", {})
+        if key not in cache:
+            cache[key] = self.bending.discrete(key, self.dt)
+        b, a = cache[key]
+        return b.copy(), a.copy()
 
 
 def design_gains(row, *, f_rigid, zeta_rigid, drift_ratio):

@@ -217,21 +217,56 @@ class Mission:
         """Structural damping ratios of modes 1-3 (1)."""
         return self.fem.damping.values.astype(float)
 
+    @cached_property
+    def _fem_arrays(self):
+        f = self.fem
+        return (f.time.values.astype(float), f.x.values.astype(float),
+                f.shape.transpose("time", "x", "mode").values.astype(float),
+                f.slope.transpose("time", "x", "mode").values.astype(float))
+
+    @staticmethod
+    def _lerp_rows(grid, values, t):
+        """Linear interpolation of ``values`` (along axis 0 on ``grid``) at scalar ``t``, clamped."""
+        t = float(np.clip(t, grid[0], grid[-1]))
+        i = int(np.clip(np.searchsorted(grid, t, side="right") - 1, 0, len(grid) - 2))
+        w = (t - grid[i]) / (grid[i + 1] - grid[i])
+        return (1.0 - w) * values[i] + w * values[i + 1]
+
+    def _modal_at(self, which, t, x):
+        ft, fx, shape, slope = self._fem_arrays
+        rows = self._lerp_rows(ft, shape if which == "shape" else slope, t)  # (nx, 3)
+        x = np.atleast_1d(np.asarray(x, float))
+        return np.stack([np.interp(x, fx, rows[:, k]) for k in range(rows.shape[1])], axis=-1)
+
     def mode_shape(self, t, x):
         """Mode shapes Phi_k(x) at time ``t`` (kg-1/2), shape (len(x), 3)."""
-        s = self.fem.shape.interp(time=float(t)).interp(x=np.atleast_1d(x))
-        return s.transpose("x", "mode").values
+        return self._modal_at("shape", t, x)
 
     def mode_slope(self, t, x):
         """Mode-shape slopes dPhi_k/dx at time ``t`` (rad m-1 kg-1/2), shape (len(x), 3)."""
-        s = self.fem.slope.interp(time=float(t)).interp(x=np.atleast_1d(x))
-        return s.transpose("x", "mode").values
+        return self._modal_at("slope", t, x)
+
+    @cached_property
+    def _cna_phi_table(self):
+        """CNaPhi_k on the FEM time x aerodynamic Mach grid, shape (n_time, n_mach, 3).
+
+        Both the FEM shapes (in time) and the normal-force distribution (in Mach) are linear
+        interpolants, so the integral is exactly bilinear between these nodes.
+        """
+        ft, fx, shape, _ = self._fem_arrays
+        d = self.aero_normal
+        xa = d.x.values.astype(float)
+        phi = np.stack([np.stack([np.interp(xa, fx, shape[i, :, k]) for k in range(shape.shape[2])], -1)
+                        for i in range(len(ft))])  # (nt, nxa, 3)
+        dcna = d.dcna_dx.values.astype(float)  # (nmach, nxa)
+        return np.trapezoid(phi[:, None, :, :] * dcna[None, :, :, None], xa, axis=2)
 
     def cna_phi(self, t, mach):
         """Aero-elastic integrals CNaPhi_k = integral of Phi_k(x) dCNa/dx(x) dx, kg-1/2 rad-1, modes 1-3."""
-        x = self.aero_normal.x.values
-        phi = self.mode_shape(t, x)
-        return np.trapezoid(phi * self.dcna_dx(mach)[:, None], x, axis=0)
+        ft = self._fem_arrays[0]
+        mg = self.aero_normal.mach.values.astype(float)
+        at_t = self._lerp_rows(ft, self._cna_phi_table, t)  # (nmach, 3)
+        return self._lerp_rows(mg, at_t, mach)
 
     # ------------------------------------------------------------------ sensors
     @property
