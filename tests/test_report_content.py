@@ -140,7 +140,12 @@ def _verdict(hyps, disc, *, cause, explained=False):
         "gain": {"metric": "mean |log(model median envelope / flight envelope)| of the 4 Hz band on the estimated "
                            "rate, 15-100 s, both planes",
                  "nominal": 0.83, "extended": 0.61, "improvement": (0.83 - 0.61) / 0.83,
-                 "coverage_nominal": 0.41, "coverage_extended": 0.62},
+                 "coverage_nominal": 0.41, "coverage_extended": 0.62,
+                 "observables": {"a4": {"feature": "a4_est", "nominal_log_misfit": -0.693147,
+                                        "extended_log_misfit": 0.0953102},
+                                 "rigid": {"feature": "rigid_tvc_tail", "nominal_log_misfit": 0.0,
+                                           "extended_log_misfit": 0.0}},
+                 "misfit_score_nominal": 31.0, "misfit_score_extended": 4.5},
         "evidence_matrix": {h: {k: r["evidence"][k]["evidence"] for k in FEATURES} for h, r in hyps.items()},
         "summary": "cause: " + " + ".join(cause) if cause else "unexplained by the listed causes",
     }
@@ -321,6 +326,11 @@ def test_verdict_names_the_cause_extended_model_and_gain(full_report):
     assert gain["nominal"]["envelope error"] == "0.83" and gain["extended"]["envelope error"] == "0.61"
     assert gain["extended"]["flight inside the 5-95 % band"] == "0.62"
     assert "Improvement (nominal - extended) / nominal = 26.5 %" in _caption(text, "gain")
+    obs = {r["observable"]: r for r in _records(doc, "gain-observables")}
+    assert obs["4 Hz level, estimated rate"]["nominal / flight"] == "0.5"
+    assert obs["4 Hz level, estimated rate"]["extended / flight"] == "1.1"
+    score = obs["misfit score over every feature (capped chi-square)"]
+    assert score["nominal / flight"] == "31" and score["extended / flight"] == "4.5"
 
 
 def test_scorecard_compares_cause_and_values_with_truth(full_report):

@@ -703,6 +703,17 @@ def _verdict_section(rep, res: Path, hyps: dict, v) -> None:
         sec.table(rows, caption=f"Gain of the extended model. Envelope error: {g.get('metric', '')}. Improvement "
                                 f"(nominal - extended) / nominal = {100 * float(g.get('improvement', np.nan)):.1f} %",
                   id="gain", fmt=".3g")
+        if isinstance(g.get("observables"), dict):
+            rows = [{"observable": _LABELS.get(o.get("feature"), o.get("feature")),
+                     "nominal / flight": float(np.exp(o["nominal_log_misfit"])),
+                     "extended / flight": float(np.exp(o["extended_log_misfit"]))}
+                    for o in g["observables"].values()]
+            rows.append({"observable": "misfit score over every feature (capped chi-square)",
+                         "nominal / flight": g.get("misfit_score_nominal"),
+                         "extended / flight": g.get("misfit_score_extended")})
+            sec.table(rows, caption="Gain on each primary observable (model level over flight level; 1 is a perfect "
+                                    "match) and on the misfit score over every feature (lower is better)",
+                      id="gain-observables", fmt=".3g")
 
 
 #: Hypothesis -> (its parameter's truth value in the scenario's ``draws``: key, index or None).

@@ -15,7 +15,10 @@ Rules (documented in docs/verdict.md):
 * the extended model is the (updated) nominal model plus the retained cause(s) at their fitted values
   (an ensemble); the gain is measured on the 4 Hz envelope of the estimated rate over the
   flight (mean absolute log error against the flight, nominal vs extended) and on the
-  fraction of the flight's envelope inside the ensemble's 5-95 % band.
+  fraction of the flight's envelope inside the ensemble's 5-95 % band; and, whatever the
+  cause, on each discrepant observable (log misfit to the flight, nominal vs extended) and on
+  the misfit score over every feature (capped chi-square, as used to rank the candidates), so
+  a cause that acts away from 4 Hz (backlash on the rigid band) shows its gain where it acts.
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ from .features import FEATURES, WINDOW
 from .hypotheses import HYPOTHESES, compare, variant_for
 from .reconstruct import PRIMARY, AnalysisContext, Variant, add_context_args, discrepancy, envelope_dataset, summarise
 
-__all__ = ["decide", "gain", "run_verdict", "register_cli"]
+__all__ = ["decide", "gain", "observable_gain", "run_verdict", "register_cli"]
 
 log = logging.getLogger(__name__)
 
@@ -69,6 +72,33 @@ def gain(flight: dict, feats_nominal: list[dict], feats_extended: list[dict]) ->
                       f"{WINDOW[0]:g}-{WINDOW[1]:g} s, both planes",
             "nominal": nom, "extended": ext, "improvement": (nom - ext) / nom if nom > 0 else 0.0,
             "coverage_nominal": nom_in, "coverage_extended": ext_in}
+
+
+def observable_gain(ctx: AnalysisContext, flight: dict, nominal: dict, extended: dict) -> dict:
+    """Flight-vs-model misfit of the nominal and extended ensembles, per primary observable and over every feature.
+
+    Parameters
+    ----------
+    ctx : AnalysisContext
+        Gives the contradiction threshold of the score.
+    flight : dict
+        Flight features (comparison space).
+    nominal, extended : dict
+        Ensemble summaries ``{feature: (mean, std, n)}`` of the two models.
+
+    Returns
+    -------
+    dict
+        ``observables``: ``{obs: {feature, nominal_log_misfit, extended_log_misfit}}`` (model minus
+        flight, log); ``misfit_score_nominal`` and ``misfit_score_extended`` (capped chi-square over
+        every feature available to both, see :func:`postflight.hypotheses.compare`).
+    """
+    zc = ctx.config["verdict"]["contradiction_sigma"]
+    obs = {o: {"feature": f, "nominal_log_misfit": float(nominal[f][0] - flight[f]),
+               "extended_log_misfit": float(extended[f][0] - flight[f])} for o, f in PRIMARY.items()}
+    score_nom = compare(flight, nominal, nominal, zc=zc)[2]["_score"]
+    score_ext = compare(flight, nominal, extended, zc=zc)[2]["_score"]
+    return {"observables": obs, "misfit_score_nominal": float(score_nom), "misfit_score_extended": float(score_ext)}
 
 
 def decide(ctx: AnalysisContext, results: dict, nominal: dict, disc: dict, n_members: int, updated=None):
@@ -175,6 +205,7 @@ def run_verdict(ctx: AnalysisContext, hypothesis_paths, out_json, out_nc, extend
     ext_feats = ext_feats[0]
     g = gain(ctx.flight, nominal_feats, ext_feats)
     fl = ctx.flight_summary()
+    g.update(observable_gain(ctx, fl, nominal, summarise(ext_feats)))
     a4 = disc["a4"]
     extended = {}
     if ext_variant is not None:
