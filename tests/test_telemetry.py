@@ -50,6 +50,25 @@ def test_crc16_check_value():
     assert tm.crc16(b"") == 0xFFFF
 
 
+def crc16_bitwise(data: bytes) -> int:
+    """Reference CRC-16/CCITT-FALSE, one bit at a time."""
+    c = 0xFFFF
+    for byte in data:
+        c ^= byte << 8
+        for _ in range(8):
+            c = ((c << 1) ^ 0x1021) & 0xFFFF if c & 0x8000 else (c << 1) & 0xFFFF
+    return c
+
+
+def test_crc16_matches_bitwise_reference():
+    # every length up to three 16-byte steps plus a tail, and a frame-sized one: the encoder
+    # and decoder share the table kernel, so only an independent reference can catch a bug
+    rng = np.random.default_rng(7)
+    for n in [*range(50), 4700]:
+        data = rng.integers(0, 256, n, dtype=np.uint8).tobytes()
+        assert tm.crc16(data) == crc16_bitwise(data), n
+
+
 def test_encode_frame_layout():
     f = tm.encode_frame(2, 7, -1500, np.array([[1.0, 2.0, 3.0]], np.float32))
     assert f[:4] == tm.SYNC and f[4] == 1 and f[5] == 2
@@ -109,6 +128,8 @@ def test_round_trip_exact(tmp_path):
         assert_array_equal(got, x)
         fs = meta["channels"][name]["sample_rate_hz"]
         assert_allclose(groups[name]["time"].values, t0 + np.arange(x.shape[0]) / fs, atol=1e-6)
+        # exactly the first frame's time (integer µs) plus sample index over rate
+        assert_array_equal(groups[name]["time"].values, round(t0 * 1e6) * 1e-6 + np.arange(x.shape[0]) / fs)
         assert groups[name]["time"].attrs["units"] == "s"
         c = q["channels"][name]
         assert (c["lost_frames"], c["duplicates"], c["out_of_order"], c["time_gaps"], c["missing_samples"]) == (0, 0, 0, 0, 0)

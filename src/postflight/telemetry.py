@@ -5,9 +5,12 @@ more ``*.pftm`` frame streams and a ``meta.yaml``; :func:`decode_directory` turn
 ``xarray.Dataset`` per channel (``gnc``, ``lins``, ``acc``) plus a quality record, and
 :func:`write_telemetry` writes such a directory (optionally with injected faults).
 
-The byte-level work (sync search, CRC-16/CCITT-FALSE, payload byteswap) runs in numba
-kernels; per-frame bookkeeping (duplicates, ordering, counter gaps) is numpy/Python over a
-few thousand frames.
+The byte-level work (sync search, CRC-16/CCITT-FALSE, header fields, payload byteswap into
+the output arrays, time axis) runs in numba kernels; per-frame bookkeeping (duplicates,
+ordering, counter gaps) is numpy/Python over a few thousand frames. The CRC is about half of
+the decode time (``benchmarks/bench_decode.py``). It stays on one thread: CRCs of all frames
+in a numba ``prange`` measured 2x faster on an idle 2-core machine (1.4 against 2.9 ms for
+the benchmark's 9.6 MB) but 2.5x slower than one thread when other jobs load both cores.
 """
 
 from __future__ import annotations
@@ -58,17 +61,21 @@ _SYNC_BYTE0 = SYNC[0]
 
 # --------------------------------------------------------------------------- CRC tables
 def _crc_tables() -> np.ndarray:
-    """Slice-by-8 tables for CRC-16/CCITT-FALSE (poly 0x1021, MSB first)."""
-    t = np.zeros((8, 256), np.int64)
+    """Slice-by-16 tables for CRC-16/CCITT-FALSE (poly 0x1021, MSB first).
+
+    ``T[k, b]`` is the register contribution of byte ``b`` followed by ``k`` zero bytes. int32
+    keeps the tables at 16 kB, well inside L1 (int64 measured 15% slower).
+    """
+    t = np.zeros((16, 256), np.int64)
     for i in range(256):
         c = i << 8
         for _ in range(8):
             c = ((c << 1) ^ 0x1021) if c & 0x8000 else (c << 1)
         t[0, i] = c & 0xFFFF
-    for k in range(1, 8):
+    for k in range(1, 16):
         v = t[k - 1]
         t[k] = ((v << 8) & 0xFFFF) ^ t[0][(v >> 8) & 0xFF]
-    return t
+    return t.astype(np.int32)
 
 
 _T = _crc_tables()
@@ -76,14 +83,21 @@ _T = _crc_tables()
 
 @numba.njit(cache=True, nogil=True)
 def _crc_kernel(buf, start, stop, T):  # pragma: no cover - compiled
+    """CRC-16/CCITT-FALSE of buf[start:stop], 16 bytes per step.
+
+    Only the first two bytes of a step depend on the register; their lookups are xored in
+    last, so the other fourteen overlap the previous step (measured 1.5x faster than xoring in
+    byte order, which chains all sixteen on the register; 1.8x faster than slice-by-8).
+    """
     c = np.int64(0xFFFF)
     i = start
-    while i + 8 <= stop:
-        c = (T[7, ((c >> 8) ^ buf[i]) & 0xFF] ^ T[6, (c ^ buf[i + 1]) & 0xFF]
-             ^ T[5, np.int64(buf[i + 2])] ^ T[4, np.int64(buf[i + 3])]
-             ^ T[3, np.int64(buf[i + 4])] ^ T[2, np.int64(buf[i + 5])]
-             ^ T[1, np.int64(buf[i + 6])] ^ T[0, np.int64(buf[i + 7])])
-        i += 8
+    while i + 16 <= stop:
+        b = buf[i:i + 16]
+        x = (T[13, b[2]] ^ T[12, b[3]] ^ T[11, b[4]] ^ T[10, b[5]] ^ T[9, b[6]] ^ T[8, b[7]]
+             ^ T[7, b[8]] ^ T[6, b[9]] ^ T[5, b[10]] ^ T[4, b[11]] ^ T[3, b[12]]
+             ^ T[2, b[13]] ^ T[1, b[14]] ^ T[0, b[15]])
+        c = x ^ T[15, ((c >> 8) ^ b[0]) & 0xFF] ^ T[14, (c ^ b[1]) & 0xFF]
+        i += 16
     while i < stop:
         c = ((c << 8) & 0xFFFF) ^ T[0, ((c >> 8) ^ buf[i]) & 0xFF]
         i += 1
@@ -218,12 +232,29 @@ def _scan(buf, pos, explen, T, recs):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
-def _fill(buf, offsets, starts, nbytes, sample_bytes, out):  # pragma: no cover - compiled
-    """Copy raw payloads into out (uint8 view of a big-endian array), frame i at sample starts[i]."""
+def _place(buf, offsets, starts, nvalues, nfields, out):  # pragma: no cover - compiled
+    """Byteswap the payloads of the frames at offsets into out (flat uint32 view of the
+    native float32 samples), frame i from sample starts[i] on, nvalues values per frame.
+
+    Written on per-frame slices so that LLVM vectorises the inner loop (20x faster than
+    indexing buf and out at computed offsets); uint32 shift counts keep it in 32 bits.
+    """
     for i in range(offsets.size):
-        p = offsets[i] + HEADER_SIZE
-        o = starts[i] * sample_bytes
-        out[o:o + nbytes] = buf[p:p + nbytes]
+        src = buf[offsets[i] + HEADER_SIZE:offsets[i] + HEADER_SIZE + 4 * nvalues]
+        dst = out[starts[i] * nfields:starts[i] * nfields + nvalues]
+        for j in range(nvalues):
+            dst[j] = ((np.uint32(src[4 * j]) << np.uint32(24))
+                      | (np.uint32(src[4 * j + 1]) << np.uint32(16))
+                      | (np.uint32(src[4 * j + 2]) << np.uint32(8)) | np.uint32(src[4 * j + 3]))
+
+
+@numba.njit(cache=True, nogil=True)
+def _time_axis(t0, fs, n):  # pragma: no cover - compiled
+    """``t0 + arange(n) / fs`` (bit-identical to numpy) in one pass and one allocation."""
+    out = np.empty(n)
+    for i in range(n):
+        out[i] = t0 + i / fs
+    return out
 
 
 # --------------------------------------------------------------------------- meta.yaml
@@ -704,13 +735,33 @@ def _raise_fatal(rec, buf, meta, filename):
         f"{c['samples_per_frame'] * len(c['fields']) * 4} bytes")
 
 
-def _headers(buf, offsets):
-    """Counters (int64) and times (int64 µs) of the frames at offsets."""
-    idx = offsets[:, None] + np.arange(8, 20)
-    h = buf[idx]
-    counter = h[:, :4].copy().view(">u4")[:, 0].astype(np.int64)
-    t_us = h[:, 4:].copy().view(">i8")[:, 0].astype(np.int64)
+@numba.njit(cache=True, nogil=True)
+def _headers(buf, offsets):  # pragma: no cover - compiled
+    """Counters (uint32, as int64) and times (int64 µs) of the frames at offsets."""
+    counter = np.empty(offsets.size, np.int64)
+    t_us = np.empty(offsets.size, np.int64)
+    for i in range(offsets.size):
+        h = buf[offsets[i] + 8:offsets[i] + HEADER_SIZE]
+        c = np.int64(0)
+        for k in range(4):
+            c = (c << 8) | h[k]
+        t = np.int64(0)
+        for k in range(4, 12):
+            t = (t << 8) | h[k]  # the first byte ends in the sign bit: two's complement
+        counter[i] = c
+        t_us[i] = t
     return counter, t_us
+
+
+def _first_copies(ctr, tus) -> np.ndarray:
+    """Mask of the frames whose (counter, time) no earlier frame (in arrival order) carries."""
+    order = np.lexsort((ctr, tus))  # stable: equal keys stay in arrival order
+    c, t = ctr[order], tus[order]
+    first = np.ones(order.size, bool)
+    first[1:] = (c[1:] != c[:-1]) | (t[1:] != t[:-1])
+    keep = np.zeros(order.size, bool)
+    keep[order[first]] = True
+    return keep
 
 
 def _assemble(scans: list[_FileScan], meta: dict):
@@ -761,14 +812,12 @@ def _assemble(scans: list[_FileScan], meta: dict):
         fidx, offs, ctr, tus = (np.concatenate(a) for a in (fidx, offs, ctr, tus))
         q["frames_read"] = int(offs.size)
         # duplicates: same counter and time as an earlier frame (arrival order = files, offset)
-        _, first_idx = np.unique(np.stack([ctr, tus], axis=1), axis=0, return_index=True)
-        keep = np.zeros(offs.size, bool)
-        keep[first_idx] = True
+        keep = _first_copies(ctr, tus)
         dup = np.flatnonzero(~keep)
         q["duplicates"] = int(dup.size)
         if dup.size:
             n_conf = 0
-            lookup = {(int(ctr[i]), int(tus[i])): i for i in np.sort(first_idx)}
+            lookup = {(int(ctr[i]), int(tus[i])): i for i in np.flatnonzero(keep)}
             N = spf * nfields * 4
             for i in dup:
                 j = lookup[(int(ctr[i]), int(tus[i]))]
@@ -802,26 +851,27 @@ def _assemble(scans: list[_FileScan], meta: dict):
             log.warning("channel %s: %d frames overlap in time an earlier frame (later one wins)",
                         name, q["overlaps"])
         nsamp = int(start[-1]) + spf
-        # payload bytes go into a big-endian array (pre-filled with NaN), then one fast astype
-        raw = np.empty((nsamp, nfields), ">f4")
+        # payloads are byteswapped straight into the output; NaN only where no frame lands
+        out = np.empty((nsamp, nfields), np.float32)
         ends = np.maximum.accumulate(start + spf)
-        for a, b in zip(ends[:-1][start[1:] > ends[:-1]], start[1:][start[1:] > ends[:-1]]):
-            raw[a:b] = np.nan  # only the samples no frame covers
-        flat = raw.reshape(-1).view(np.uint8)
+        hole = start[1:] > ends[:-1]
+        for a, b in zip(ends[:-1][hole], start[1:][hole]):
+            out[a:b] = np.nan
+        words = out.reshape(-1).view(np.uint32)
         for fi in np.unique(fidx):
             m = fidx == fi
-            _fill(scans[fi].buf, offs[m], start[m], spf * nfields * 4, nfields * 4, flat)
+            _place(scans[fi].buf, offs[m], start[m], spf * nfields, nfields, words)
         # trim the NaN padding of the last frame (never inner samples)
-        allnan = np.isnan(raw[nsamp - spf:]).all(axis=1)
+        allnan = np.isnan(out[nsamp - spf:]).all(axis=1)
         ntrim = 0
         while ntrim < spf and allnan[spf - 1 - ntrim]:
             ntrim += 1
-        out = raw[:nsamp - ntrim].astype(np.float32)
+        out = out[:nsamp - ntrim]
         q["frames_used"] = int(offs.size)
         q["samples"] = int(out.shape[0])
         covered = int(np.minimum(dstart, spf).sum()) + spf - ntrim  # starts are sorted
         q["missing_samples"] = int(out.shape[0] - covered)
-        time = ref * 1e-6 + np.arange(out.shape[0]) / fs
+        time = _time_axis(ref * 1e-6, fs, out.shape[0])
         groups[name] = _dataset(name, meta, time, out)
     quality = {"format": "PFTM-1", "files": files_q, "stream": stream_q, "channels": chan_q}
     return groups, quality
