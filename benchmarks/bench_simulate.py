@@ -3,7 +3,8 @@
 Run: ``.venv/bin/python benchmarks/bench_simulate.py`` (writes benchmarks/bench_simulate.json).
 
 Measured in one process on the same machine:
-- one full flight (116 s, plant at 1 kHz, both planes, telemetry-rate outputs at 200 Hz);
+- one full flight (116 s, plant at 1 kHz, both planes, telemetry-rate outputs at 200 Hz), also
+  on a freshly loaded mission (its FEM/aero/filter caches cold);
 - a batch of 256 cases (different seeds and wind realisations, same model), per-case time;
 - a solve_ivp (RK45, rtol 1e-9) reference of the same loop for one case: the same plant equations
   in a Python right-hand side, the 25 Hz controller as a discrete event (sample, compute, output
@@ -163,6 +164,13 @@ def main() -> int:
     rng = np.random.default_rng(2012)
     case = Case(wind=_wind(setup, rng), backlash=0.0, seed=1)
     simulate(setup, [case])  # compile / load the numba cache
+    # a first flight on a freshly loaded mission and controller: its FEM/aero tables and filter
+    # designs are not cached yet (what a one-off run pays on top of the numba cache load)
+    fresh = load_mission(ROOT / "config/missions/VV01.yaml")
+    setup_f = SimulationSetup(fresh, traj, flight_software(fresh), plant_rate=1000.0, out_rate=200.0, t_end=t_end)
+    t0 = time.perf_counter()
+    simulate(setup_f, [case], output_noise=False)
+    t_first = time.perf_counter() - t0
     t0 = time.perf_counter()
     ds1 = simulate(setup, [case], output_noise=False)
     t_single = time.perf_counter() - t0
@@ -185,6 +193,7 @@ def main() -> int:
         "flight_s": float(t_end),
         "plant_rate_hz": setup.plant_rate,
         "single_flight_s": t_single,
+        "single_flight_fresh_mission_s": t_first,
         "coefficient_table_s": t_table,
         "single_flight_without_table_s": t_single - t_table,
         "batch_cases": N_BATCH,
