@@ -138,31 +138,146 @@ def drifting():
     return t, y, fs, f1, shape
 
 
-def test_time_varying_mode_is_tracked(drifting):
-    """Mode drifting 3.8 -> 4.9 Hz over 110 s, 2 % damping, 6 accelerometers, 20 dB.
+# FEM first mode of a VV01-like first stage (convex: the rise steepens as propellant burns, then
+# flattens at burn-out) and a "true" flight mode that departs from it by a slowly varying ratio,
+# so the FEM shape helps the tracker but does not give it the answer.
+FEM_T = np.array([0.0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110, 115])
+FEM_F1 = np.array([3.771, 3.846, 3.924, 4.000, 4.072, 4.145, 4.222, 4.309, 4.411, 4.536, 4.700, 4.857, 4.875])
+SEEDS = range(10)
+TRACK_SPAN = 60.0  # s, three 20 s windows (docs/modal-identification.md, "Tracking")
 
-    Measured (seed 0, 20 s windows, 75 % overlap, all three methods, LOWESS track
-    over 40 s): per-window max error 1.8 %, tracked max error 1.04 %, tracked RMS
-    0.67 %. Over seeds 0-3 the tracked RMS is 0.67-1.06 % and the max 1.0-2.5 %:
-    the issue's "within 1 %" holds in RMS, not at every window (see
-    docs/modal-identification.md, the drift/Nc trade-off bounds the per-window
-    c.o.v. near 0.7 %).
+
+def _fem_f1(t):
+    return np.interp(t, FEM_T, FEM_F1)
+
+
+def _true_f1(t):
+    return _fem_f1(t) * (1.06 + 0.02 * np.sin(2 * np.pi * np.asarray(t) / 150.0))
+
+
+@pytest.fixture(scope="module")
+def flights():
+    """Seeds 0-9 of the synthetic first-stage flight, identified in 20 s windows at 75 % overlap."""
+    fs = 200.0
+    t = np.arange(0, 115, 1 / fs)
+    shape = np.sin(np.pi * (STATIONS / 30 - 0.5))[:, None]
+    out = []
+    for seed in SEEDS:
+        y = simulate_modes(t, _true_f1(t)[:, None], [0.02], shape, rng=np.random.default_rng(seed))
+        out.append(modal.identify_sliding(t, y, fs, fem_frequency=lambda tc: np.array([_fem_f1(tc)]),
+                                          fem_shape=shape, stations=STATIONS, n_modes=1,
+                                          window_s=20.0, overlap=0.75))
+    return out
+
+
+def _tracked_errors(flights, **track):
+    """Relative error of the tracked first mode at every window centre, (n_seeds, n_windows)."""
+    err = []
+    for ds in flights:
+        tc = ds.time.values
+        tracked = modal.track_frequency(tc, ds.frequency.values[:, 0], **track)
+        err.append(tracked / _true_f1(tc) - 1)
+    return np.array(err)
+
+
+def test_time_varying_mode_is_identified(flights):
+    """Per-window identification of the drifting mode (4.0 -> 5.05 Hz, truth / FEM = 1.04-1.08).
+
+    Measured (seeds 0-9): 199 of 200 windows identified, MAC > 0.9999, per-window
+    error RMS 1.06 % and per-seed max 1.6-2.8 % (Au's law for a stationary 20 s
+    window: 0.6 %; the drift and the estimator's own inefficiency add the rest).
     """
-    t, y, fs, f1, shape = drifting
-    ds = modal.identify_sliding(t, y, fs, fem_frequency=lambda tc: np.array([np.interp(tc, t, f1) * 0.93]),
-                                fem_shape=shape, stations=STATIONS, n_modes=1, window_s=20.0, overlap=0.75)
-    truth = np.interp(ds.time.values, t, f1)
-    assert np.all(np.isfinite(ds.frequency.values))
-    assert np.all(ds.mac.values > 0.99)
-    tracked = modal.track_frequency(ds.time.values, ds.frequency.values[:, 0], 40.0)
-    err = tracked / truth - 1
-    assert np.sqrt(np.mean(err ** 2)) < 0.01
-    assert np.max(np.abs(err)) < 0.015
-    assert np.max(np.abs(ds.frequency.values[:, 0] / truth - 1)) < 0.03
+    err = np.array([ds.frequency.values[:, 0] / _true_f1(ds.time.values) - 1 for ds in flights])
+    ok = np.isfinite(err)
+    assert np.all(ok.sum(axis=1) >= ok.shape[1] - 1), ok.sum(axis=1)
+    assert np.sqrt(np.mean(err[ok] ** 2)) < 0.013
+    assert np.nanmax(np.abs(err)) < 0.035
+    for ds in flights:
+        assert np.all(ds.mac.values[np.isfinite(ds.frequency.values)] > 0.99)
+    ds = flights[0]
     assert set(ds.method.values) == {"ssi", "lsce", "prce"}
     assert ds.frequency.attrs["units"] == "Hz"
-    assert np.all(ds.frequency_std.values > 0)
-    assert_allclose(ds.frequency_ratio.values[:, 0], ds.frequency.values[:, 0] / (truth * 0.93), rtol=1e-12)
+    assert np.all(ds.frequency_std.values[np.isfinite(ds.frequency.values)] > 0)
+    assert_allclose(ds.frequency_ratio.values[:, 0], ds.frequency.values[:, 0] / _fem_f1(ds.time.values),
+                    rtol=1e-12)
+
+
+def test_time_varying_mode_is_tracked(flights):
+    """Tracked first mode over the first-stage flight, seeds 0-9 (issue 5, time-varying case).
+
+    FEM-ratio track (``reference`` = FEM, 60 s span), measured: RMS 0.42-1.14 % per
+    seed (0.77 % pooled), max 0.77-3.65 %, 83.5 % of the window centres within 1 %,
+    4 of 10 seeds within 1 % everywhere. The plain 40 s track of the frequency on the
+    same windows: RMS 0.49-1.14 % (0.78 %), max 0.95-2.51 %, 81 %, 2 of 10. The
+    largest error of a seed sits at the first or last window in 6 of 10 seeds (the
+    line is one-sided there); the 3.65 % is seed 5's last window, extrapolated from
+    two windows at -1.4 and -2.3 %. Seeds 10-29: FEM-ratio 0.61 % pooled, max
+    0.55-1.80 %; plain 0.67 %, 0.64-1.78 %.
+    """
+    err = _tracked_errors(flights, span_s=TRACK_SPAN, reference=_fem_f1)
+    assert np.all(np.isfinite(err))
+    rms = np.sqrt(np.mean(err ** 2, axis=1))
+    assert np.all(rms < 0.0125), rms
+    assert np.all(np.max(np.abs(err), axis=1) < 0.04)
+    assert np.sqrt(np.mean(err ** 2)) < 0.0085
+    assert np.mean(np.abs(err) < 0.01) >= 0.8
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "known gap: 20 s windows scatter by 1 %, and 115 s of a 2 %-damped 4-5 Hz mode hold 0.25 % of "
+    "frequency information in all (Au's law); a track free to follow a changing truth/FEM ratio scatters "
+    "by at least twice that at the first and last windows, so a max under 1 % at every window of ten "
+    "flights is out of reach (docs/modal-identification.md, 'Tracking')"))
+def test_time_varying_mode_within_one_percent_everywhere(flights):
+    err = _tracked_errors(flights, span_s=TRACK_SPAN, reference=_fem_f1)
+    assert np.max(np.abs(err)) < 0.01
+
+
+def test_track_frequency_reproduces_linear_ratio():
+    """A ratio linear in time is reproduced exactly under a curved reference.
+
+    The plain track of the same noise-free frequency is off by up to 0.48 % at 80-90 s
+    with a 40 s span (1.04 % with 60 s): the FEM curve steepens before burn-out.
+    """
+    tc = np.arange(10.0, 106.0, 5.0)
+    ref = _fem_f1(tc)
+    f = ref * (1.05 + 2e-4 * tc)
+    assert_allclose(modal.track_frequency(tc, f, 40.0, reference=ref), f, rtol=1e-12)
+    assert_allclose(modal.track_frequency(tc, f, 40.0, reference=_fem_f1), f, rtol=1e-12)
+    assert np.max(np.abs(modal.track_frequency(tc, f, 40.0) / f - 1)) > 0.004
+
+
+def test_track_frequency_is_weighted_least_squares():
+    """Without robustness the track is the tricube-weighted straight-line fit at every window.
+
+    Reference: the hat-matrix row ``e1^T (X^T W X)^-1 X^T W`` at each time. For 20 windows
+    5 s apart and an 80 s span the noise gain ``sum(l^2)`` is 0.089 in the middle and 0.481
+    (5.4 times) at the first and last window, where the fit is one-sided.
+    """
+    tc = np.arange(10.0, 106.0, 5.0)
+    rows = np.array([modal.track_frequency(tc, e, 80.0, iterations=0) for e in np.eye(tc.size)]).T
+    for j, t0 in enumerate(tc):
+        d = np.abs(tc - t0) / 40.0
+        w = np.where(d < 1, (1 - d ** 3) ** 3, 0.0)
+        x = np.column_stack([np.ones(tc.size), tc - t0])
+        hat = np.linalg.solve(x.T @ (w[:, None] * x), (w[:, None] * x).T)[0]
+        assert_allclose(rows[j], hat, rtol=1e-9, atol=1e-12)
+    gain = np.sum(rows ** 2, axis=1)
+    assert_allclose(gain[[0, -1]] / gain[10], 5.4, rtol=0.01)
+
+
+def test_track_frequency_validates_arguments():
+    tc = np.arange(0.0, 100.0, 5.0)
+    f = 4.0 + 0.01 * tc
+    with pytest.raises(ValueError, match="one frequency per time"):
+        modal.track_frequency(tc, f, 30.0, reference=np.ones((tc.size, 3)))
+    with pytest.raises(ValueError, match="finite and > 0"):
+        modal.track_frequency(tc, f, 30.0, reference=np.zeros(tc.size))
+    with pytest.raises(ValueError, match="span_s must be > 0"):
+        modal.track_frequency(tc, f, 0.0)
+    with pytest.raises(ValueError, match="frequency has shape"):
+        modal.track_frequency(tc, f[:-1], 30.0)
+    assert np.all(np.isnan(modal.track_frequency(tc[:2], f[:2], 30.0)))
 
 
 def test_stabilisation_plot_and_missing_window(drifting):

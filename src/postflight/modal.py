@@ -719,14 +719,28 @@ def _real_shape(phi: np.ndarray, phi_ref) -> np.ndarray:
     return r
 
 
-def track_frequency(time, frequency, span_s, *, iterations=2):
+def track_frequency(time, frequency, span_s, *, iterations=2, reference=None):
     """Smooth track of a slowly drifting frequency through per-window estimates.
 
     Robust local-linear regression (LOWESS): at each window time a straight line is
     fitted to the estimates within ``+- span_s / 2`` with tricube weights, and
     ``iterations`` bisquare re-weightings discount outliers (a wrong pick in one
-    window). The track pools about ``span_s / window_s`` windows, so its scatter is
-    that of a window ``span_s`` long while a linear drift stays unbiased.
+    window). The track pools about ``span_s / window_s`` windows; where the tracked
+    quantity ``g`` has curvature ``g''`` the local line is biased by about
+    ``0.018 g'' span_s^2`` (tricube second moment 35/243, half-width ``span_s / 2``).
+
+    With a ``reference`` (the FEM prediction) the ratio ``frequency / reference`` is
+    tracked and multiplied back. The reference carries the shape of the drift, so
+    the bias comes from the curvature of the ratio, not of the frequency (which
+    bends sharply at burn-out), and ``span_s`` can be chosen from how fast the
+    ratio may change.
+
+    At the first and last windows the kernel is one-sided and the line is an
+    extrapolation: for independent estimates 5 s apart and an 80 s span its noise
+    gain is 5.4 times the interior one. Widening the kernel there (Cleveland's
+    nearest-neighbour span) cuts that by 40 % but adds curvature bias; on the
+    drifting-mode test it lowered the worst seed, not the typical error, so the
+    width stays fixed (docs/modal-identification.md, "Tracking").
 
     Parameters
     ----------
@@ -738,6 +752,9 @@ def track_frequency(time, frequency, span_s, *, iterations=2):
         Full width of the local fit.
     iterations : int
         Robustness iterations.
+    reference : array_like or callable, Hz, optional
+        Predicted frequency on ``time`` (same shape), or ``f(time) -> array`` of
+        that shape; finite and positive. ``None`` tracks ``frequency`` itself.
 
     Returns
     -------
@@ -746,38 +763,49 @@ def track_frequency(time, frequency, span_s, *, iterations=2):
     """
     tt = np.asarray(time, float)
     ff = np.asarray(frequency, float)
-    ok = np.isfinite(ff)
+    if ff.shape != tt.shape:
+        raise ValueError(f"frequency has shape {ff.shape} but time has {tt.shape}")
+    if not span_s > 0:
+        raise ValueError(f"span_s must be > 0 s, got {span_s!r}")
+    if reference is None:
+        ref = np.ones(tt.shape)
+    else:
+        ref = np.asarray(reference(tt) if callable(reference) else reference, float)
+        if ref.shape != tt.shape:
+            raise ValueError(f"reference must give one frequency per time, shape {tt.shape}; got {ref.shape}")
+        if not np.all(np.isfinite(ref) & (ref > 0)):
+            raise ValueError("reference must be finite and > 0 Hz at every time")
     out = np.full(tt.shape, np.nan)
+    ok = np.isfinite(ff)
     if ok.sum() < 3:
         return out
-    to, fo = tt[ok], ff[ok]
-    rob = np.ones(to.size)
+    to, go = tt[ok], ff[ok] / ref[ok]
     h = 0.5 * float(span_s)
-    for it in range(iterations + 1):
-        fit = np.full(to.size, np.nan)
-        for j, t0 in enumerate(np.concatenate([to, tt]) if it == iterations else to):
-            d = np.abs(to - t0) / h
-            w = np.where(d < 1, (1 - d ** 3) ** 3, 0.0) * rob
-            if np.count_nonzero(w) < 3:
-                val = np.nan
-            else:
-                sw = w.sum()
-                tm = np.sum(w * to) / sw
-                fm = np.sum(w * fo) / sw
-                var = np.sum(w * (to - tm) ** 2)
-                slope = np.sum(w * (to - tm) * (fo - fm)) / var if var > 0 else 0.0
-                val = fm + slope * (t0 - tm)
-            if it == iterations:
-                if j >= to.size:
-                    out[j - to.size] = val
-            else:
-                fit[j] = val
-        if it < iterations:
-            res = fo - fit
-            mad = np.nanmedian(np.abs(res))
-            u = res / (6 * mad) if mad > 0 else np.zeros_like(res)
-            rob = np.where(np.abs(u) < 1, (1 - u ** 2) ** 2, 0.0)
-            rob[~np.isfinite(rob)] = 0.0
+    rob = np.ones(to.size)
+    for _ in range(iterations):
+        res = go - _local_linear(to, go, rob, to, h)
+        mad = np.nanmedian(np.abs(res))
+        u = res / (6 * mad) if mad > 0 else np.zeros_like(res)
+        rob = np.where(np.abs(u) < 1, (1 - u ** 2) ** 2, 0.0)  # a NaN residual gets weight 0
+    return _local_linear(to, go, rob, tt, h) * ref
+
+
+def _local_linear(t_obs, g_obs, weights, t_eval, half_width):
+    """Tricube-weighted local-linear fit of ``g_obs(t_obs)`` at ``t_eval`` (kernel half-width ``half_width``).
+
+    ``weights`` multiply the kernel (robustness); NaN where fewer than 3 points weigh.
+    """
+    d = np.abs(t_obs[None, :] - t_eval[:, None]) / half_width
+    w = np.where(d < 1, (1 - d ** 3) ** 3, 0.0) * weights[None, :]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        sw = np.sum(w, axis=1)
+        tm = np.sum(w * t_obs, axis=1) / sw
+        gm = np.sum(w * g_obs, axis=1) / sw
+        dt = t_obs[None, :] - tm[:, None]
+        var = np.sum(w * dt ** 2, axis=1)
+        slope = np.where(var > 0, np.sum(w * dt * (g_obs[None, :] - gm[:, None]), axis=1) / var, 0.0)
+    out = gm + slope * (t_eval - tm)
+    out[np.count_nonzero(w, axis=1) < 3] = np.nan
     return out
 
 
