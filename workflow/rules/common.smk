@@ -19,6 +19,12 @@ if shutil.which("postflight") is None:
         [os.path.dirname(sys.executable), os.environ.get("PATH", "")]
     )
 
+# One BLAS thread per job: with `-j` jobs already filling the cores, threaded BLAS only
+# oversubscribes them (an SSI identification ran 10x slower under load), and a fixed thread
+# count keeps BLAS reductions, hence the numbers, the same on every machine.
+for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
 
 HYPOTHESES = (
     "delay",
