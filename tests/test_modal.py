@@ -300,3 +300,121 @@ def test_stabilisation_plot_and_missing_window(drifting):
         stab["ssi"].plot(ax)
         assert ax.get_xlabel() == "frequency (Hz)"
     plt.close(fig)
+
+
+# ----------------------------------------------------------------------------- issue 5 on a synthetic flight
+ROOT = Path(__file__).resolve().parents[1]
+VV01 = ROOT / "config" / "missions" / "VV01.yaml"
+FLIGHT_SEED = 2012
+
+
+def _closed_loop_truth(mission, truth_path, times):
+    """Truth's first mode at ``times``: structural (open-loop) and frozen-time linear closed-loop frequency, Hz."""
+    import json
+
+    import xarray as xr
+
+    from postflight.atmosphere import Atmosphere
+    from postflight.control import flight_software, open_loop
+    from postflight.dynamics import Modifiers, coefficient_table
+    from postflight.sounding import read_sounding
+    from postflight.stability import mode_pole
+    from postflight.trajectory import compute_trajectory
+
+    with xr.open_dataset(truth_path) as tr:
+        d = json.loads(tr.attrs["draws"])
+        sc = json.loads(tr.attrs["scenario"])
+    mods = Modifiers(thrust=d["thrust"], mass=d["mass"], cna=d["cna"], xcp_shift=d["xcp_shift"],
+                     freq=tuple(d["freq"]), zeta=tuple(d["zeta"]), slope_ins=tuple(d["slope_ins"]))
+    traj = compute_trajectory(mission, Atmosphere(mission.spec["atmosphere"]["model"], read_sounding(sc["sounding"])),
+                              thrust_scale=mods.thrust)
+    ctrl = flight_software(mission)
+    kw = dict(actuator_wn=2 * np.pi * mission.q("actuator", "natural_frequency"),
+              actuator_zeta=mission.q("actuator", "damping"))
+    rows = coefficient_table(mission, traj, times, ctrl, mods)
+    f_cl = np.array([mode_pole(open_loop(ctrl, r, extra_delay=d["extra_delay_s"], **kw)[0], r)[0] for r in rows])
+    return mission.modal_frequency(times)[:, 0] * d["freq"][0], f_cl, d["freq"][0]
+
+
+@pytest.fixture(scope="module")
+def vv01_flight(tmp_path_factory):
+    """Seed-2012 VV01 flight: meso wind 1.6 m/s (excites mode 1), modal_frequency factor drawn in [1.0, 1.15]
+    from the seed (1.0357; with the nuisance draw the truth is 1.0676 x FEM), backlash 0 (a linear loop, so
+    the closed-loop truth is defined), decoded and identified exactly as pipeline.run_analysis does."""
+    import yaml
+
+    from postflight.config import load_config
+    from postflight.mission import load_mission
+    from postflight.stages import stage_ingest
+    from postflight.synth import synthesize
+
+    tmp = tmp_path_factory.mktemp("vv01_modes")
+    factor = float(np.random.default_rng(FLIGHT_SEED).uniform(1.0, 1.15))
+    sc = {"mission": str(VV01), "seed": FLIGHT_SEED, "nuisance": 1.0,
+          "sounding": str(ROOT / "resources" / "soundings" / "20110522_OUN_12Z.txt"),
+          "effects": {"aeroelastic_wind": {"meso_rms": 1.6}, "modal_frequency": {"factor": factor},
+                      "backlash": {"width_deg": 0.0}}}
+    (tmp / "scenario.yaml").write_text(yaml.safe_dump(sc))
+    synthesize(tmp / "scenario.yaml", tmp / "flight", tmp / "truth.nc")
+    stage_ingest(VV01, tmp / "level1.nc", tmp / "dq.json", tmp / "sounding.dat", telemetry_dir=tmp / "flight")
+    an = load_config(ROOT / "config" / "config.yaml")["analysis"]
+    modal.identify_modes(tmp / "level1.nc", VV01, tmp / "modes.nc", methods=("ssi",),
+                         window_s=float(an["modal_window"]), overlap=float(an["modal_overlap"]), decimate_to=100.0)
+    return tmp / "modes.nc", tmp / "truth.nc", load_mission(VV01)
+
+
+def _flight_errors(vv01_flight):
+    import xarray as xr
+
+    from postflight.stages import first_mode_track
+
+    modes_path, truth_path, mission = vv01_flight
+    with xr.open_dataset(modes_path) as ds:
+        tc = ds.time.values
+        fw = ds.frequency.sel(mode=1).values
+        ratio = ds.frequency_ratio.sel(mode=1).values
+    f_ol, f_cl, r_truth = _closed_loop_truth(mission, truth_path, tc)
+    tracked, ident = first_mode_track(modes_path, mission, tc)
+    tracked = np.where(ident, tracked, np.nan)
+    excited = (tc >= 10) & (tc <= 90)  # meso wind on; after 90 s a plant pole crosses mode 1 (no single CL pole)
+    r = ratio[np.isfinite(ratio)]
+    return tc, fw, tracked, f_ol, f_cl, excited, float(np.median(r)), r_truth
+
+
+def test_vv01_first_mode_against_closed_loop_truth(vv01_flight):
+    """Issue 5 on a synthetic VV01 flight (10 s windows, 50 % overlap, SSI-COV, as the pipeline).
+
+    The accelerometers see the closed-loop system (the TVC command is a function of the
+    measured attitude, not an independent input), so the output-only frequency is to be
+    compared with the truth's closed-loop pole: here 4.4 % (15 s) to 1.9 % (90 s) below the
+    structural frequency (frozen-time loop of the truth's modifiers; -2.7 % for the
+    pre-flight model, the bending filter being scheduled on the FEM, not on the truth).
+
+    Measured (window centres 15-90 s): 14/22 windows identify mode 1 (10/16 in 15-90 s).
+    Tracked (``stages.first_mode_track``, 30 s span, interpolated over the unidentified
+    45-65 s; none before 30 s) vs closed loop: +0.3..+1.5 % at 30-70 s, +3.2..+4.3 % at
+    75-90 s; vs structural: -3.8..-2.3 % at 30-70 s, +0.1..+1.9 % at 75-90 s. At 30-70 s
+    the track sits within 1.5 % of the closed-loop truth and 2.3-3.8 % below the structural
+    one: the shift is real. The pipeline's single ratio (median over windows and planes) is
+    1.0494 against 1.0676 structural (-1.7 %).
+    """
+    tc, fw, tracked, f_ol, f_cl, exc, ratio, r_truth = _flight_errors(vv01_flight)
+    ok_win = np.isfinite(fw).any(axis=0)
+    assert ok_win.sum() >= 12, ok_win.sum()
+    e_cl = tracked / f_cl - 1
+    e_ol = tracked / f_ol - 1
+    early = (tc >= 28) & (tc <= 72)
+    assert np.isfinite(e_cl[early]).all()
+    assert np.all(np.abs(e_cl[early]) < 0.02), e_cl[early]
+    assert np.all(e_ol[early] < -0.02), e_ol[early]
+    assert np.nanmax(np.abs(e_cl[exc])) < 0.055, e_cl[exc]
+    assert abs(ratio / r_truth - 1) < 0.025, (ratio, r_truth)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "issue 5 acceptance unmet: tracked first mode within 1 % of the (closed-loop) truth at every excited window; "
+    "measured max 4.3 % at 85 s, none tracked before 30 s (docs/modal-identification.md, 'Synthetic VV01 flight')"))
+def test_vv01_first_mode_within_one_percent(vv01_flight):
+    tc, fw, tracked, f_ol, f_cl, exc, ratio, r_truth = _flight_errors(vv01_flight)
+    e = tracked[exc] / f_cl[exc] - 1
+    assert np.isfinite(e).all() and np.max(np.abs(e)) < 0.01
