@@ -18,7 +18,7 @@ analysis:
 hypotheses:
   delay: {bounds: [0.0, 0.10], grid: 11, ensemble: 4}
   modal_shape: {bounds: [1.0, 5.0], grid: 9, ensemble: 4}
-  modal_frequency: {bounds: [0.75, 1.35], grid: 13, ensemble: 4}
+  modal_frequency: {bounds: [0.75, 1.5], grid: 16, ensemble: 4}
   modal_damping: {bounds: [0.0, 0.008], grid: 5, ensemble: 4}
   backlash: {bounds: [0.0, 0.6], grid: 9, ensemble: 4}
   aeroelastic_wind: {bounds: [0.0, 4.0], grid: 9, ensemble: 8}

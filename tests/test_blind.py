@@ -42,7 +42,7 @@ RANGES = {
 }
 TRIES = 7
 FAST = {"hypotheses": {h: {"bounds": b, "grid": 6, "ensemble": 3} for h, b in {
-    "delay": [0.0, 0.10], "modal_shape": [1.0, 5.0], "modal_frequency": [0.75, 1.35], "modal_damping": [0.0, 0.008],
+    "delay": [0.0, 0.10], "modal_shape": [1.0, 5.0], "modal_frequency": [0.75, 1.5], "modal_damping": [0.0, 0.008],
     "backlash": [0.0, 0.6], "aeroelastic_wind": [0.0, 4.0]}.items()}}
 
 
