@@ -41,3 +41,21 @@ def test_observable_gain_skips_features_missing_on_either_side():
     g = observable_gain(CTX, flight, nominal, extended)
     assert g["misfit_score_nominal"] == 0.0
     assert g["misfit_score_extended"] == pytest.approx(25.0)  # the phase, capped; f1_ratio not counted
+
+
+def test_threshold_bracket_needs_a_common_crossing_and_a_jump():
+    from postflight.hypotheses import _threshold_bracket
+
+    v = [0.0, 0.07, 0.0725, 0.075]
+    curves = {"a4": np.array([-5.2, -3.1, -1.88, -0.16]), "rigid": np.array([-5.2, -4.25, -3.7, -3.11])}
+    targets = {"a4": -2.5, "rigid": -4.01}
+    # a4 jumps by 1.2 (> 2 x 0.35) across its target, rigid crosses its own in the same interval
+    assert _threshold_bracket(v, curves, targets, ["a4", "rigid"], 0.35) == (0.07, 0.0725)
+    # a smooth crossing is not a threshold: the ordinary tolerance judges it
+    assert _threshold_bracket(v, {"a4": np.array([-5.2, -3.1, -2.9, -2.0])}, {"a4": -3.0}, ["a4"], 0.35) is None
+    # crossings in different intervals do not make a common threshold
+    far = {"a4": curves["a4"], "rigid": np.array([-5.2, -4.25, -4.2, -3.9])}
+    assert _threshold_bracket(v, far, targets, ["a4", "rigid"], 0.35) is None
+    # NaN levels never count as a crossing
+    nan = {"a4": np.array([-5.2, np.nan, -1.88, -0.16])}
+    assert _threshold_bracket(v, nan, {"a4": -2.5}, ["a4"], 0.35) is None

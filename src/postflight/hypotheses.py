@@ -175,6 +175,30 @@ def _per_observable(values, curves, targets, obs):
     return float(v[int(np.nanargmin(np.abs(g)))])
 
 
+def _threshold_bracket(values, curves, targets, observables, tol):
+    """Grid interval across which every observable's curve jumps over its target, or None.
+
+    A response with a threshold (the onset of a first-mode instability with a delay, a
+    frequency escaping the notch) jumps by more than the reproduction tolerance between two
+    neighbouring parameter values: the model then reproduces the flight at some value inside
+    the interval (the levels are continuous in the parameter) although no finite set of
+    simulations pins it.  Returned only when every observable's curve crosses its target inside
+    the same interval and at least one of them jumps there by more than ``2 tol``.
+    """
+    v = np.asarray(values, float)
+    for i in range(len(v) - 1):
+        jumps = []
+        for o in observables:
+            a, b = curves[o][i] - targets[o], curves[o][i + 1] - targets[o]
+            if not (np.isfinite(a) and np.isfinite(b) and a * b <= 0):
+                break
+            jumps.append(abs(b - a))
+        else:
+            if max(jumps) > 2 * tol:
+                return float(v[i]), float(v[i + 1])
+    return None
+
+
 def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summary: dict, updated_summary=None):
     """Fit, simulate and judge one hypothesis. Returns (result dict, fitted-model features, grid dataset).
 
@@ -241,6 +265,13 @@ def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summ
     misfit = {o: float(hyp[PRIMARY[o]][0] - targets[o]) for o in PRIMARY}
     tol = vc["reproduce_tolerance"]
     reproduced = [o for o in discrepant if abs(misfit[o]) <= tol]
+    threshold = None
+    if discrepant and len(reproduced) < len(discrepant):
+        threshold = _threshold_bracket(values, curves, targets, discrepant, tol)
+        if threshold is not None and not threshold[0] <= estimate <= threshold[1]:
+            threshold = None  # the fit sits elsewhere: judge it there
+        if threshold is not None:
+            reproduced = list(discrepant)
     reproduces = bool(discrepant) and len(reproduced) == len(discrepant)
     skip = {PRIMARY[o] for o in discrepant}
     agreements, contradictions, table = compare(fl, reference, hyp, zc=vc["contradiction_sigma"], skip=skip)
@@ -252,6 +283,11 @@ def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summ
             notes.append(f"cannot reach the discrepancy within the bounds [{lo:g}, {hi:g}] {unit}: {miss}")
         else:
             notes.append(f"best fit does not reproduce the discrepancy: {miss}")
+    if threshold is not None:
+        notes.append(f"reproduces the discrepancy at a threshold: between {threshold[0]:.4g} and {threshold[1]:.4g} "
+                     f"{unit} the model's levels jump across the flight's (" + ", ".join(
+                         f"{o} off by a factor {np.exp(abs(misfit[o])):.2f} at the estimate" for o in discrepant)
+                     + "); the flight sits on the onset, which no finite set of simulations pins")
     credible = True
     if name == "modal_damping" and estimate <= ZERO_DAMPING:
         # a built-up structure always dissipates (joints, materials): a fit that needs the
@@ -268,6 +304,7 @@ def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summ
         "estimate": estimate, "interval": interval, "bounds": [lo, hi],
         "inside_foreseen_scatter": inside_scatter, "foreseen_scatter": scatter_txt,
         "reproduces_discrepancy": reproduces, "reproduced_observables": reproduced, "physically_credible": credible,
+        "threshold_interval": list(threshold) if threshold is not None else None,
         "discrepant_observables": discrepant, "misfit_log": misfit, "per_observable_fit": per_obs,
         "agreements": agreements, "contradictions": contradictions, "notes": notes, "status": status,
         "simulations": int(len(values) * n_members + n_members), "ensemble": n_members,
