@@ -70,6 +70,12 @@ def _section_of(fig_id: str) -> str:
     return FIGURES[fig_id][0]
 
 
+def _load_group(path, group):
+    """One group of a NetCDF file, loaded into memory and the file closed."""
+    with xr.open_dataset(path, group=group) as ds:
+        return ds.load()
+
+
 # ----------------------------------------------------------------------------- features in words
 #: Plain-language names of the features (postflight.features.FEATURES) used in the tables.
 _LABELS = {
@@ -193,14 +199,14 @@ def _observation_section(rep, res: Path) -> None:
         _missing(sec, "analyse_spectra", sp)
         return
     _figure(rep, "band_4hz", res / "figures" / "band_4hz.png", "analyse_spectra")
-    b = xr.open_dataset(sp, group="bursts").load()
+    b = _load_group(sp, "bursts")
     rows = [{"sensor": str(b["sensor"].values[k]), "plane": str(b["plane"].values[k]),
              "start (s)": float(b["start"].values[k]), "end (s)": float(b["end"].values[k]),
              "peak time (s)": float(b["peak_time"].values[k]),
              "peak (deg/s)": float(b["peak_amplitude"].values[k])} for k in range(b.sizes.get("burst", 0))]
     sec.table(rows, caption="First-mode bursts: smoothed envelope above twice its median (spectra.nc, group bursts)",
               id="bursts", fmt=".3g")
-    r = xr.open_dataset(sp, group="ratio").load()
+    r = _load_group(sp, "ratio")
     with np.errstate(invalid="ignore"):
         rows = []
         for plane in ("pitch", "yaw"):
@@ -214,7 +220,7 @@ def _observation_section(rep, res: Path) -> None:
               id="ins-lins-ratio", fmt=".3g")
     _figure(rep, "spectrogram", res / "figures" / "spectrogram.png", "analyse_spectra")
     _figure(rep, "tvc_check", res / "figures" / "tvc_check.png", "analyse_spectra")
-    tv = xr.open_dataset(sp, group="tvc_check").load()
+    tv = _load_group(sp, "tvc_check")
     rows = []
     for plane in ("pitch", "yaw"):
         ratio = tv[f"gain_ratio_{plane}"].values
