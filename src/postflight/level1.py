@@ -9,7 +9,7 @@ import numpy as np
 import xarray as xr
 
 from .errors import Level1Error
-from .provenance import write_dataset, write_json
+from .provenance import read_group, write_dataset, write_json
 
 __all__ = ["GROUPS", "SCHEMA", "to_level1", "validate_level1", "write_level1", "read_level1",
            "read_quality"]
@@ -230,11 +230,7 @@ def read_level1(path) -> dict:
         if g not in present:
             raise Level1Error(f"{path}: missing group {g!r} (expected groups {', '.join(GROUPS)}; "
                               f"found {', '.join(sorted(present)) or 'none'})")
-    out = {}
-    for g in GROUPS:
-        with xr.open_dataset(path, group=g, decode_times=False) as ds:
-            out[g] = ds.load()
-    return validate_level1(out, path)
+    return validate_level1({g: read_group(path, g) for g in GROUPS}, path)
 
 
 def read_quality(path) -> dict:

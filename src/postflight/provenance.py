@@ -20,6 +20,7 @@ __all__ = [
     "config_hash",
     "provenance",
     "write_dataset",
+    "read_group",
     "write_json",
     "software_versions",
 ]
@@ -125,6 +126,12 @@ def write_dataset(ds: xr.Dataset, path, *, title: str, source: str, config=None,
             encoding[name] = {"zlib": True, "complevel": 1}
     ds.to_netcdf(path, mode=mode, group=group, format="NETCDF4", encoding=encoding)
     return path
+
+
+def read_group(path, group: str) -> xr.Dataset:
+    """One group of a NetCDF-4 file, loaded into memory (times left as numbers) and the file closed."""
+    with xr.open_dataset(path, group=group, decode_times=False) as ds:
+        return ds.load()
 
 
 def write_json(obj, path) -> Path:

@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .provenance import read_group
+
 __all__ = ["NOT_AVAILABLE", "build"]
 
 log = logging.getLogger(__name__)
@@ -68,12 +70,6 @@ def _section_of(fig_id: str) -> str:
     from .report import FIGURES
 
     return FIGURES[fig_id][0]
-
-
-def _load_group(path, group):
-    """One group of a NetCDF file, loaded into memory and the file closed."""
-    with xr.open_dataset(path, group=group) as ds:
-        return ds.load()
 
 
 # ----------------------------------------------------------------------------- features in words
@@ -199,14 +195,14 @@ def _observation_section(rep, res: Path) -> None:
         _missing(sec, "analyse_spectra", sp)
         return
     _figure(rep, "band_4hz", res / "figures" / "band_4hz.png", "analyse_spectra")
-    b = _load_group(sp, "bursts")
+    b = read_group(sp, "bursts")
     rows = [{"sensor": str(b["sensor"].values[k]), "plane": str(b["plane"].values[k]),
              "start (s)": float(b["start"].values[k]), "end (s)": float(b["end"].values[k]),
              "peak time (s)": float(b["peak_time"].values[k]),
              "peak (deg/s)": float(b["peak_amplitude"].values[k])} for k in range(b.sizes.get("burst", 0))]
     sec.table(rows, caption="First-mode bursts: smoothed envelope above twice its median (spectra.nc, group bursts)",
               id="bursts", fmt=".3g")
-    r = _load_group(sp, "ratio")
+    r = read_group(sp, "ratio")
     with np.errstate(invalid="ignore"):
         rows = []
         for plane in ("pitch", "yaw"):
@@ -220,7 +216,7 @@ def _observation_section(rep, res: Path) -> None:
               id="ins-lins-ratio", fmt=".3g")
     _figure(rep, "spectrogram", res / "figures" / "spectrogram.png", "analyse_spectra")
     _figure(rep, "tvc_check", res / "figures" / "tvc_check.png", "analyse_spectra")
-    tv = _load_group(sp, "tvc_check")
+    tv = read_group(sp, "tvc_check")
     rows = []
     for plane in ("pitch", "yaw"):
         ratio = tv[f"gain_ratio_{plane}"].values

@@ -17,6 +17,7 @@ import numpy as np
 import xarray as xr
 
 from .errors import ConfigError, Level1Error, MissionError
+from .provenance import read_group
 
 __all__ = [
     "telemetry_source",
@@ -53,8 +54,7 @@ def _uniform(t: np.ndarray, what: str) -> float:
 
 def _open_group(path, group: str) -> xr.Dataset:
     try:
-        with xr.open_dataset(path, group=group, decode_times=False) as ds:
-            return ds.load()
+        return read_group(path, group)
     except (OSError, ValueError) as e:
         raise Level1Error(f"{path}: cannot open group {group!r} ({e})") from e
 
