@@ -120,6 +120,8 @@ class Controller:
     rate_cutoff: float = 2.0
     aa_cutoff: float = 8.0
     avionics_delay: float = 0.005
+    # bending-filter designs by FEM f1 (Hz): a pure function of (bending, dt, f1), filled on use
+    _filter_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def gains(self, velocity):
         """Scheduled gains ``(Kp, Kd, Kz, Ki)`` at ``velocity`` (m/s)."""
@@ -138,10 +140,9 @@ class Controller:
         Memoised per controller (the design is a pure function of ``f1``); copies are returned.
         """
         key = float(f1)
-        cache = self.__dict__.setdefault("_filter_cache", {})
-        if key not in cache:
-            cache[key] = self.bending.discrete(key, self.dt)
-        b, a = cache[key]
+        if key not in self._filter_cache:
+            self._filter_cache[key] = self.bending.discrete(key, self.dt)
+        b, a = self._filter_cache[key]
         return b.copy(), a.copy()
 
 

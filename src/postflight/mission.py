@@ -248,25 +248,23 @@ class Mission:
 
     @cached_property
     def _cna_phi_table(self):
-        """CNaPhi_k on the FEM time x aerodynamic Mach grid, shape (n_time, n_mach, 3).
+        """FEM times (s), Mach nodes and CNaPhi_k on that grid, shape (n_time, n_mach, 3).
 
         Both the FEM shapes (in time) and the normal-force distribution (in Mach) are linear
         interpolants, so the integral is exactly bilinear between these nodes.
         """
-        ft, fx, shape, _ = self._fem_arrays
+        ft = self._fem_arrays[0]
         d = self.aero_normal
         xa = d.x.values.astype(float)
-        phi = np.stack([np.stack([np.interp(xa, fx, shape[i, :, k]) for k in range(shape.shape[2])], -1)
-                        for i in range(len(ft))])  # (nt, nxa, 3)
-        dcna = d.dcna_dx.values.astype(float)  # (nmach, nxa)
-        return np.trapezoid(phi[:, None, :, :] * dcna[None, :, :, None], xa, axis=2)
+        phi = np.stack([self.mode_shape(t, xa) for t in ft])  # (n_time, n_x, 3), exact at the nodes
+        dcna = d.dcna_dx.values.astype(float)  # (n_mach, n_x)
+        table = np.trapezoid(phi[:, None, :, :] * dcna[None, :, :, None], xa, axis=2)
+        return ft, d.mach.values.astype(float), table
 
     def cna_phi(self, t, mach):
         """Aero-elastic integrals CNaPhi_k = integral of Phi_k(x) dCNa/dx(x) dx, kg-1/2 rad-1, modes 1-3."""
-        ft = self._fem_arrays[0]
-        mg = self.aero_normal.mach.values.astype(float)
-        at_t = self._lerp_rows(ft, self._cna_phi_table, t)  # (nmach, 3)
-        return self._lerp_rows(mg, at_t, mach)
+        ft, mg, table = self._cna_phi_table
+        return self._lerp_rows(mg, self._lerp_rows(ft, table, t), mach)
 
     # ------------------------------------------------------------------ sensors
     @property
