@@ -152,15 +152,18 @@ def _best(values, curves, targets, observables):
     return float(values[i]), cost
 
 
+def _crosses(curve, target) -> np.ndarray:
+    """Per grid interval ``[i, i + 1]``: whether the curve (finite at both ends) crosses ``target``."""
+    g = np.asarray(curve, float) - target
+    return np.isfinite(g[:-1]) & np.isfinite(g[1:]) & (g[:-1] * g[1:] <= 0)
+
+
 def _bracket(values, curves, targets, observables):
     """Smallest parameter interval where the (single) fit observable crosses its target, or None."""
     if len(observables) != 1:
         return None
-    g = curves[observables[0]] - targets[observables[0]]
-    for i in range(len(values) - 1):
-        if np.isfinite(g[i]) and np.isfinite(g[i + 1]) and g[i] * g[i + 1] <= 0:
-            return float(values[i]), float(values[i + 1])
-    return None
+    hit = np.flatnonzero(_crosses(curves[observables[0]], targets[observables[0]]))
+    return (float(values[hit[0]]), float(values[hit[0] + 1])) if hit.size else None
 
 
 def _per_observable(values, curves, targets, obs):
@@ -169,9 +172,10 @@ def _per_observable(values, curves, targets, obs):
     g = curves[obs] - targets[obs]
     order = np.argsort(v)
     v, g = v[order], g[order]
-    for i in range(len(v) - 1):
-        if np.isfinite(g[i]) and np.isfinite(g[i + 1]) and g[i] * g[i + 1] <= 0 and g[i] != g[i + 1]:
-            return float(v[i] - g[i] * (v[i + 1] - v[i]) / (g[i + 1] - g[i]))
+    hit = np.flatnonzero(_crosses(g, 0.0) & (g[:-1] != g[1:]))
+    if hit.size:
+        i = hit[0]
+        return float(v[i] - g[i] * (v[i + 1] - v[i]) / (g[i + 1] - g[i]))
     return float(v[int(np.nanargmin(np.abs(g)))])
 
 
@@ -185,18 +189,10 @@ def _threshold_bracket(values, curves, targets, observables, tol):
     simulations pins it.  Returned only when every observable's curve crosses its target inside
     the same interval and at least one of them jumps there by more than ``2 tol``.
     """
-    v = np.asarray(values, float)
-    for i in range(len(v) - 1):
-        jumps = []
-        for o in observables:
-            a, b = curves[o][i] - targets[o], curves[o][i + 1] - targets[o]
-            if not (np.isfinite(a) and np.isfinite(b) and a * b <= 0):
-                break
-            jumps.append(abs(b - a))
-        else:
-            if max(jumps) > 2 * tol:
-                return float(v[i]), float(v[i + 1])
-    return None
+    common = np.logical_and.reduce([_crosses(curves[o], targets[o]) for o in observables])
+    jump = np.max([np.abs(np.diff(np.asarray(curves[o], float) - targets[o])) for o in observables], axis=0) > 2 * tol
+    hit = np.flatnonzero(common & jump)
+    return (float(values[hit[0]]), float(values[hit[0] + 1])) if hit.size else None
 
 
 def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summary: dict, updated_summary=None):
@@ -268,10 +264,10 @@ def fit_hypothesis(ctx: AnalysisContext, name: str, settings: dict, nominal_summ
     threshold = None
     if discrepant and len(reproduced) < len(discrepant):
         threshold = _threshold_bracket(values, curves, targets, discrepant, tol)
-        if threshold is not None and not threshold[0] <= estimate <= threshold[1]:
-            threshold = None  # the fit sits elsewhere: judge it there
-        if threshold is not None:
+        if threshold is not None and threshold[0] <= estimate <= threshold[1]:
             reproduced = list(discrepant)
+        else:
+            threshold = None  # no threshold, or the fit sits elsewhere: judge it there
     reproduces = bool(discrepant) and len(reproduced) == len(discrepant)
     skip = {PRIMARY[o] for o in discrepant}
     agreements, contradictions, table = compare(fl, reference, hyp, zc=vc["contradiction_sigma"], skip=skip)
