@@ -51,7 +51,7 @@ VREF = {
 
 
 wildcard_constraints:
-    case="|".join(VCASE) or "[a-z][0-9]{3}",
+    case="|".join(VCASE) or "[a-z]{1,2}[0-9]{3}",
 
 
 # scoring reads three small files for 1.5 s of CPU: not worth a cluster submission

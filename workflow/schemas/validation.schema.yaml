@@ -57,7 +57,7 @@ properties:
       additionalProperties: false
       required: [id, kind, plant, seed, mission, sounding, effects]
       properties:
-        id: {type: string, pattern: "^[a-z][0-9]{3}$", description: Case identifier (plant letter and number).}
+        id: {type: string, pattern: "^[a-z]{1,2}[0-9]{3}$", description: Case identifier (plant letter and number).}
         kind: {type: string, description: What the case hides (a cause, a pair joined by +, none, an unmodelled effect).}
         plant: {enum: [lumped, distributed], description: Synthetic world of the truth.}
         seed: {type: integer, minimum: 0, description: Scenario seed (never a blind-test or development seed).}

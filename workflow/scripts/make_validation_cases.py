@@ -124,10 +124,10 @@ def _model_errors(rng):
     return out
 
 
-def build(flown_winds: list[str]) -> dict:
-    """The campaign's case list (deterministic in ``MASTER_SEED`` and ``flown_winds``)."""
-    rng = np.random.default_rng(MASTER_SEED)
-    reserved = reserved_seeds()
+def build(flown_winds: list[str], master: int = MASTER_SEED, reserved_extra=()) -> dict:
+    """The campaign's case list (deterministic in ``master`` and ``flown_winds``)."""
+    rng = np.random.default_rng(master)
+    reserved = reserved_seeds() | set(reserved_extra)
     used: set[int] = set()
 
     def seed():
@@ -177,7 +177,7 @@ def build(flown_winds: list[str]) -> dict:
             if un:
                 case["unmodelled"] = un
             cases.append(case)
-    cases += _flown_cases(flown_winds, cases, used, reserved)
+    cases += _flown_cases(flown_winds, cases, used, reserved, master)
     ids = [c["id"] for c in cases]
     ci = []
     for kind in CI_SUBSET_KINDS:  # the median-size lumped case of each kind (the CI run checks the machinery;
@@ -189,13 +189,13 @@ def build(flown_winds: list[str]) -> dict:
     return {"cases": cases, "subsets": {"ci": ci}}
 
 
-def _flown_cases(flown_winds, cases, used, reserved):
+def _flown_cases(flown_winds, cases, used, reserved, master=MASTER_SEED):
     """aeroelastic_wind hidden as a flown-wind profile's meso-scale wind (alone and paired), per plant."""
     if not flown_winds:
         return []
     import xarray as xr
 
-    rng = np.random.default_rng([MASTER_SEED, 1])
+    rng = np.random.default_rng([master, 1])
     meso = {}
     for f in flown_winds:
         with xr.open_dataset(ROOT / f) as d:
@@ -264,10 +264,25 @@ SETTINGS = {
 }
 
 
+TUNING_SEED = 4711  # assumption: any fixed integer other than MASTER_SEED
+TUNING_EVERY = 5  # the tuning set keeps every 5th case of its own draw (about 23 cases: ~17 min on 2 cores)
+TUNING_HEADER = """\
+# The TUNING campaign: drawn by workflow/scripts/make_validation_cases.py --tuning (master seed {master}, every
+# {every}th case of the same mix), with seeds disjoint from the frozen campaign's (config/validation.yaml).
+# The verdict's inference is developed and tuned on these cases and on the blind tests, never on the frozen
+# campaign. Run it like the frozen one with this file in place of config/validation.yaml.
+"""
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--out", default=str(ROOT / "config" / "validation.yaml"))
+    p.add_argument("--out", default=None)
+    p.add_argument("--tuning", action="store_true",
+                   help="write the tuning campaign (config/tuning.yaml) instead of the frozen one")
     a = p.parse_args(argv)
+    if a.tuning:
+        return _tuning(a.out or str(ROOT / "config" / "tuning.yaml"))
+    a.out = a.out or str(ROOT / "config" / "validation.yaml")
     fw = sorted(str(f.relative_to(ROOT)) for f in (ROOT / "resources" / "flown_winds").glob("*")
                 if f.is_file() and f.suffix in (".txt", ".nc", ".esc", ".dat") and f.name.lower() != "readme.md")
     camp = build(fw)
@@ -277,6 +292,24 @@ def main(argv=None) -> int:
                                                                default_flow_style=None)
     Path(a.out).write_text(text)
     print(f"{a.out}: {len(camp['cases'])} cases, flown winds: {len(fw)}")
+    return 0
+
+
+def _tuning(out: str) -> int:
+    """Write the tuning campaign: the same mix from another master seed, every TUNING_EVERY-th case."""
+    fw = sorted(str(f.relative_to(ROOT)) for f in (ROOT / "resources" / "flown_winds").glob("*")
+                if f.is_file() and f.suffix in (".txt", ".nc", ".esc", ".dat") and f.name.lower() != "readme.md")
+    frozen = {c["seed"] for c in build(fw)["cases"]}
+    camp = build(fw, TUNING_SEED, frozen)
+    cases = [dict(c, id="t" + c["id"]) for c in camp["cases"][::TUNING_EVERY]]
+    assert not {c["seed"] for c in cases} & frozen
+    sizes = {c: {"parameter": par, "low": lo, "high": hi, "scale": sc} for c, (par, lo, hi, sc) in SIZES.items()}
+    doc = {"master_seed": TUNING_SEED, **SETTINGS, "sizes": sizes, "zeta_ref": ZETA_REF, "cases": cases,
+           "subsets": {"ci": [cases[0]["id"]]}}
+    text = TUNING_HEADER.format(master=TUNING_SEED, every=TUNING_EVERY) + yaml.safe_dump(
+        doc, sort_keys=False, width=120, default_flow_style=None)
+    Path(out).write_text(text)
+    print(f"{out}: {len(cases)} tuning cases")
     return 0
 
 

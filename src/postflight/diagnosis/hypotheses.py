@@ -26,7 +26,7 @@ import xarray as xr
 
 from .catalogue import FEATURES, HYPOTHESES, MESO_RMS_MEASURED, PRIMARY
 from .reconstruct import (AnalysisContext, Variant, discrepancy, envelope_dataset, features_dataset,
-                          read_summary, sigma_floor, summarise)
+                          member_matrix, members_dataset, read_summary, sigma_floor, summarise)
 from .results import HypothesisResult
 
 __all__ = ["HYPOTHESES", "variant_for", "fit_hypothesis", "compare", "ZERO_DAMPING"]
@@ -361,7 +361,7 @@ def _inside_scatter(ctx, name, value):
     return bool(a <= value <= b), f"{a:g}-{b:g}{suffix}"
 
 
-def _write(ctx, name, result: HypothesisResult, fitted, out_nc, summary_json):
+def _write(ctx, name, result: HypothesisResult, fitted, out_nc, summary_json, feats_all=None):
     """Write ``hypotheses/{name}.nc`` (envelopes, features, fit grid) and ``hypotheses/{name}.json``."""
     from ..provenance import write_dataset, write_json
 
@@ -373,7 +373,12 @@ def _write(ctx, name, result: HypothesisResult, fitted, out_nc, summary_json):
                        for o in PRIMARY},
                       coords={"grid": ("grid", g["values"], {"units": unit,
                                                               "long_name": f"{result.parameter} values simulated"})})
-    ds = xr.merge([env, ft, grid])
+    parts = [env, ft, grid]
+    if feats_all is not None:
+        # every member at every simulated value: the synthetic likelihood of the verdict
+        parts.append(members_dataset([member_matrix(fl) for fl in feats_all], "grid", g["values"],
+                                     {"units": unit, "long_name": f"{result.parameter} values simulated"}))
+    ds = xr.merge(parts)
     record = result.to_json()
     ds.attrs["result"] = json.dumps({k: v for k, v in record.items() if k not in ("evidence", "grid", "features")},
                                     sort_keys=True, default=float)

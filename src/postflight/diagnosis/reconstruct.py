@@ -385,6 +385,66 @@ def envelope_dataset(flight: dict, groups: dict, members=()) -> xr.Dataset:
                                     "plane": ("plane", ["pitch", "yaw"], {"units": "1", "long_name": "plane"})})
 
 
+def member_matrix(feature_list) -> np.ndarray:
+    """Plane-combined feature values (member, feature) in comparison space, features in catalogue order."""
+    return np.array([[_stat(f[k], k) for k in FEATURES] for f in feature_list], float).reshape(len(feature_list), len(FEATURES))
+
+
+def members_dataset(matrices: dict, dim: str, coord=None, coord_attrs=None) -> xr.Dataset:
+    """Every member's feature values (comparison space): ``{feature}_members`` on (``dim``, member).
+
+    Parameters
+    ----------
+    matrices : dict or list
+        ``{label: (member, feature) array}`` (one row of ``dim`` per label) when ``coord`` is
+        None, else a list of (member, feature) arrays in the order of ``coord``.
+    dim : str
+        Name of the leading dimension (``model`` in ``reconstruction.nc``, ``grid`` in a
+        hypothesis file).
+    coord, coord_attrs : sequence, dict
+        Values and attributes of the leading coordinate (default: the labels of ``matrices``).
+
+    The synthetic likelihood of :mod:`postflight.diagnosis.inference` reads these back: the
+    ensemble members share their random numbers across the rows (common random numbers).
+    """
+    if coord is None:
+        coord, mats = list(matrices), list(matrices.values())
+        coord_attrs = {"units": "1", "long_name": "model"}
+    else:
+        mats = list(matrices)
+    n = max(m.shape[0] for m in mats)
+    arr = np.full((len(mats), n, len(FEATURES)), np.nan)
+    for i, m in enumerate(mats):
+        arr[i, : m.shape[0]] = m
+    data = {}
+    for j, (k, spec) in enumerate(FEATURES.items()):
+        space = "log of " if spec.log else ""
+        data[f"{k}_members"] = ((dim, "member"), arr[:, :, j],
+                                {"units": "1" if spec.log else spec.unit,
+                                 "long_name": f"{space}{k} of each ensemble member (plane-combined)"})
+    return xr.Dataset(data, coords={dim: (dim, list(coord), coord_attrs or {}),
+                                    "member": ("member", np.arange(n), {"units": "1", "long_name": "ensemble member"})})
+
+
+def read_members(path, dim: str, label=None) -> np.ndarray:
+    """(row, member, feature) or, with ``label``, (member, feature) array written by :func:`members_dataset`."""
+    from ..errors import ConfigError
+
+    with xr.open_dataset(path) as ds:
+        names = [f"{k}_members" for k in FEATURES]
+        missing = [n for n in names if n not in ds]
+        if missing:
+            raise ConfigError(f"{path}: no variable {missing[0]!r} (written by this version of postflight; "
+                              "rerun the stage that wrote the file)")
+        arr = np.stack([ds[n].transpose(dim, "member").values.astype(float) for n in names], axis=-1)
+        if label is None:
+            return arr
+        labels = [str(v) for v in ds[dim].values]
+        if label not in labels:
+            raise ConfigError(f"{path}: no {dim} {label!r} (expected one of {', '.join(labels)})")
+        return arr[labels.index(label)]
+
+
 def features_dataset(summary_by_name: dict, flight: dict) -> xr.Dataset:
     """Feature table (comparison space) of the flight and named ensembles.
 
@@ -477,7 +537,8 @@ def reconstruct(ctx: AnalysisContext, out_nc, summary_json, n_members=8):
     fl = ctx.flight_summary()
     env = envelope_dataset(ctx.flight, {"nominal": feats, "updated": feats_u}, members=("nominal",))
     ft = features_dataset({"nominal": nom, "updated": upd}, fl)
-    ds = xr.merge([env, ft])
+    mem = members_dataset({"nominal": member_matrix(feats), "updated": member_matrix(feats_u)}, "model")
+    ds = xr.merge([env, ft, mem])
     ds.attrs["discrepancy"] = json.dumps(disc, sort_keys=True)
     inputs = [ctx.mission_path, ctx.level1_path, ctx.trajectory_path, ctx.sounding_path]
     write_dataset(ds, out_nc, title=f"{ctx.mission.name} nominal reconstruction vs flight",

@@ -18,8 +18,8 @@ def _cmd_hypothesis(a) -> int:
                           "missing (the fit settings of this hypothesis)")
     nominal = _nominal_summary(a.reconstruction)
     updated = _nominal_summary(a.reconstruction, "updated")
-    result, fitted, _ = fit_hypothesis(ctx, a.name, ctx.config["hypotheses"][a.name], nominal, updated)
-    _write(ctx, a.name, result, fitted, a.out, a.summary)
+    result, fitted, feats_all = fit_hypothesis(ctx, a.name, ctx.config["hypotheses"][a.name], nominal, updated)
+    _write(ctx, a.name, result, fitted, a.out, a.summary, feats_all)
     return 0
 
 

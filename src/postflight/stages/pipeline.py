@@ -77,9 +77,9 @@ def run_analysis(mission_path, telemetry_dir, workdir, *, config_path="config/co
     paths = []
     (w / "hypotheses").mkdir(exist_ok=True)
     for h in HYPOTHESES:
-        res, fitted, _ = fit_hypothesis(ctx, h, cfg["hypotheses"][h], nominal, updated)
+        res, fitted, feats_all = fit_hypothesis(ctx, h, cfg["hypotheses"][h], nominal, updated)
         out = w / "hypotheses" / f"{h}.json"
-        _write(ctx, h, res, fitted, w / "hypotheses" / f"{h}.nc", out)
+        _write(ctx, h, res, fitted, w / "hypotheses" / f"{h}.nc", out, feats_all)
         paths.append(out)
     return run_verdict(ctx, paths, w / "reconstruction.nc", w / "verdict.json", w / "verdict.nc", w / "extended.nc",
                        n_members=n)
