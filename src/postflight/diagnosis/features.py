@@ -14,6 +14,13 @@ Features (per plane, pitch and yaw):
     the quantity to explain.
 ``corr_time``
     Envelope correlation time (s): bursts a few seconds long versus a smooth hump.
+``a4_centroid``
+    Time centroid (s) of the estimated-rate envelope energy over the analysis window: *when* the
+    mode is excited.  A wind forcing follows ``pdyn/Vrel`` (peak near 30 s on VEGA); a loop
+    instability (delay, frequency, slope) or a limit cycle grows or stays through the flight.
+``a4_burstiness``
+    Peak-to-median ratio of that envelope (98th over 50th percentile): bursts (a random forcing
+    of varying level) versus a steady oscillation.
 ``ins_lins_ratio``
     Median of the estimated-rate / LINS envelope ratio where the mode is above the noise.
 ``f1_ratio``, ``zeta1``
@@ -248,6 +255,12 @@ def compute_features(view: dict, f1_track, f1_fem, *, window, tail, halfwidth, r
         out["a4_est"][p] = np.nanpercentile(e_est[wg], A4_PERCENTILE)
         out["a4_lins"][p] = np.nanpercentile(e_lin[wf], A4_PERCENTILE)
         out["corr_time"][p] = spectral.envelope_correlation_time(tg[wg], e_est[wg])
+        e2 = np.nan_to_num(e_est[wg]) ** 2
+        if e2.sum() > 0:
+            out["a4_centroid"][p] = float(np.sum(tg[wg] * e2) / e2.sum())
+        med = np.nanpercentile(e_est[wg], 50)
+        if med > 0:
+            out["a4_burstiness"][p] = float(out["a4_est"][p] / med)
         e_lin_g = np.interp(tg, tf, e_lin)
         strong = wg & (e_lin_g > np.nanpercentile(e_lin_g[wg], 50))
         out["ins_lins_ratio"][p] = np.nanmedian(e_est[strong] / e_lin_g[strong])
