@@ -27,3 +27,4 @@ verdict:
   contradiction_sigma: 3.0  # a feature contradicts when flight and hypothesis differ by more than this many sigma
   reproduce_tolerance: 0.35 # |log(sim/flight)| of the discrepant observables for "reproduces"
   explained_tolerance: 0.5  # |log(flight/nominal)| below which there is nothing to explain
+  reference_members: 32     # independent members of the nothing model: the likelihood's feature correlation (docs/verdict.md)

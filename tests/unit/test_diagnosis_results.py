@@ -19,7 +19,8 @@ def _verdict(results):
 
 
 def test_hypothesis_result_round_trip_through_a_file(tmp_path):
-    r = _result("delay", contradictions=["c"], score=2.5)
+    r = _result("delay")
+    r.contradictions, r.misfit_score = ["c"], 2.5
     p = write_json(r.to_json(), tmp_path / "delay.json")
     back = read_hypothesis(p)
     assert back == r

@@ -132,7 +132,8 @@ def _verdict(hyps, disc, *, cause, explained=False):
         "discrepancy": {"explained": explained, "band_hz": [3.89, 5.09], "flight_peak_deg_s": disc["a4_flight_deg_s"],
                         "nominal_peak_deg_s": disc["a4_nominal_deg_s"], "ratio": float(np.exp(a4["log_ratio"])),
                         "observables": disc["discrepancy"]},
-        "hypotheses": {h: HypothesisResult.from_json(r).summary() for h, r in hyps.items()},
+        "hypotheses": {h: {**HypothesisResult.from_json(r).summary(),
+                           "status": "retained" if h in cause else "discarded"} for h, r in hyps.items()},
         "joint": [],
         "cause": cause,
         "extended_model": {"hypotheses": {h: {hyps[h]["parameter"]: hyps[h]["estimate"]} for h in cause}},
@@ -146,7 +147,17 @@ def _verdict(hyps, disc, *, cause, explained=False):
                                            "extended_log_misfit": 0.0}},
                  "misfit_score_nominal": 31.0, "misfit_score_extended": 4.5},
         "evidence_matrix": {h: {k: r["evidence"][k]["evidence"] for k in FEATURES} for h, r in hyps.items()},
-        "summary": "cause: " + " + ".join(cause) if cause else "unexplained by the listed causes",
+        "summary": ("cause: " + " + ".join(cause) + " (posterior 0.96)") if cause else (
+            "nothing to explain: the nominal model is the most probable" if explained else
+            "unexplained by the listed causes"),
+        "outcome": "explained" if cause else ("nothing_to_explain" if explained else "unexplained"),
+        "posterior": {"nothing": 0.01 if cause else 0.9, **{h: (0.96 if h in cause else 0.005) for h in hyps}},
+        "interval": {h: {"80": [0.9 * hyps[h]["estimate"], 1.1 * hyps[h]["estimate"]],
+                         "95": [0.8 * hyps[h]["estimate"], 1.2 * hyps[h]["estimate"]], "median": hyps[h]["estimate"]}
+                     for h in hyps},
+        "ppc": {"model": cause[0] if cause else "nothing", "joint": 0.5 if cause or explained else 0.001, "dof": 9,
+                "features": {"a4_est": 0.4, "tvc_ins_phase": 0.3 if cause or explained else 0.0004},
+                "failing": [] if cause or explained else ["tvc_ins_phase"]},
     }
 
 
@@ -284,7 +295,10 @@ def test_hypothesis_table_has_the_six_rows(full_report):
     # the discarded hypotheses say why: contradictions counted or the fit's note
     delay = rows[0]["status"]
     n = len(json.loads((DATA / "hypotheses" / "delay.json").read_text())["contradictions"])
-    assert f"{n} consequences contradict the flight" in delay
+    if n > 1:
+        assert f"{n} consequences contradict the flight" in delay
+    elif n == 1:
+        assert "1 consequence contradicts the flight" in delay
 
 
 def test_evidence_matrix_is_the_hypotheses_evidence(full_report):
@@ -318,7 +332,11 @@ def test_verdict_names_the_cause_extended_model_and_gain(full_report):
     v = json.loads((res / "verdict.json").read_text())
     sec = doc.sections["verdict"]
     est = v["hypotheses"]["aeroelastic_wind"]["estimate"]
-    assert "explained by aeroelastic_wind" in sec and f"meso_rms = {est:.4g} m/s" in sec
+    assert "Verdict: explained. Cause: aeroelastic_wind (posterior 0.96)" in sec
+    post = {r["model"]: r for r in _records(doc, "verdict-posterior")}
+    assert post["aeroelastic_wind"]["posterior probability"] == "0.96"
+    assert post["aeroelastic_wind"]["parameter (posterior)"].startswith(f"{est:.3g} m/s (80 % ")
+    assert {r["check"] for r in _records(doc, "verdict-ppc")} == {"passes"}
     ext = _records(doc, "extended-model")
     assert ext == [{"hypothesis": "aeroelastic_wind", "parameter": "meso_rms", "value": f"{est:.4g} m/s"}]
     gain = {r["model"]: r for r in _records(doc, "gain")}
@@ -350,7 +368,9 @@ def test_scorecard_compares_cause_and_values_with_truth(full_report):
 def test_unexplained_and_nothing_to_explain(tmp_path):
     res, truth = _results(tmp_path / "u", verdict="unexplained")
     doc = _parse(build(MISSION, res, tmp_path / "u.html", truth_path=truth, config_path=CONFIG))
-    assert "unexplained by the listed causes" in doc.sections["verdict"]
+    assert "Verdict: unexplained by the listed causes" in doc.sections["verdict"]
+    assert {r["feature"]: r["check"] for r in _records(doc, "verdict-ppc")}["TVC/INS 4 Hz phase (tvc_ins_phase)"] == \
+        "fails"
     assert "no cause retained, so the extended model is the nominal model" in doc.sections["verdict"]
     assert all(r["status"].startswith("discarded") for r in _records(doc, "hypothesis-table"))
     res, truth = _results(tmp_path / "e", verdict="explained")

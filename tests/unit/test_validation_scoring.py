@@ -237,7 +237,38 @@ def test_summary_and_outputs(tmp_path, campaign):
     lines = csv_path.read_text().splitlines()
     assert len(lines) == 31 and lines[0].startswith("case,plant,mission,seed")
     page = V.write_report(rows, tmp_path / "report.html").read_text()
-    assert page.count("data:image/png;base64,") == 2
+    assert page.count("data:image/png;base64,") == 3  # estimates, detectability, reliability
     assert "http://" not in page and "https://" not in page and "<script" not in page
     for r in s["misses"]:
         assert f"<td>{r['case']}</td>" in page
+
+
+def test_calibration_of_posteriors_and_interval_coverage():
+    """Brier score, reliability bins and 80 % coverage from hand-made posteriors (worlds.validation.calibration)."""
+    from postflight.worlds.validation import _calibration_fields, calibration
+
+    def row(kind, post, interval=None, effects=None, plant="lumped", unmodelled=None):
+        case = {"kind": kind, "effects": effects or {}, "unmodelled": unmodelled}
+        true = sorted(k for k in kind.split("+") if k in ("delay", "backlash", "modal_damping"))
+        hidden = {c: d[next(iter(d))] for c, d in (effects or {}).items()}
+        r = _calibration_fields(case, {"posterior": post, "interval": interval or {}}, true, hidden)
+        r.update(plant=plant, expected="no listed cause" if not true else kind, cause="[]")
+        return r
+
+    rows = [row("delay", {"nothing": 0.1, "delay": 0.9}, {"delay": {"80": [0.04, 0.06]}},
+                {"delay": {"extra_s": 0.05}}),
+            row("backlash", {"nothing": 0.5, "backlash": 0.5}, {"backlash": {"80": [0.1, 0.2]}},
+                {"backlash": {"width_deg": 0.3}}),
+            row("none", {"nothing": 1.0, "delay": 0.0}),
+            row("modal_damping", {"nothing": 0.6, "modal_damping": 0.3, "delay": 0.1}, effects={"modal_damping": {"zeta": 0.0}}),
+            row("thrust_oscillation", {"nothing": 1.0}, unmodelled={"thrust_oscillation": {}})]
+    assert rows[0]["p_true"] == 0.9 and rows[0]["covered80_delay"] is True
+    assert rows[1]["covered80_backlash"] is False
+    assert rows[3]["p_true"] == pytest.approx(0.9)  # damping and nothing merged
+    assert rows[4]["p_true"] is None  # not a listed model
+    c = calibration(rows)
+    assert c["n_cases"] == 4
+    # case Brier: 2 * 0.1^2, 2 * 0.5^2, 0, 2 * 0.1^2 (merged damping: 0.9 / 0.1)
+    assert c["brier"] == pytest.approx((0.02 + 0.5 + 0.0 + 0.02) / 4)
+    assert c["coverage80"]["n"] == 2 and c["coverage80"]["covered"] == 1
+    assert sum(b["n"] for b in c["reliability"]) == 2 + 2 + 2 + 2

@@ -63,3 +63,4 @@ properties:
       contradiction_sigma: {type: number, description: Sigma distance that makes a contradiction.}
       reproduce_tolerance: {type: number, description: Log-amplitude tolerance for reproducing the discrepancy.}
       explained_tolerance: {type: number, description: Log-amplitude ratio below which there is nothing to explain.}
+      reference_members: {type: integer, minimum: 3, default: 32, description: "Independent members of the nothing model simulated by the verdict for the likelihood's feature correlation and variance prior (docs/verdict.md)."}

@@ -186,7 +186,9 @@ def build(flown_winds: list[str], master: int = MASTER_SEED, reserved_extra=()) 
                       key=_strength)
         ci.append(cand[len(cand) // 2]["id"])
     assert len(set(ids)) == len(ids)
-    return {"cases": cases, "subsets": {"ci": ci}}
+    # "half": every second case in file order, for a campaign run at half the cost (declared before any run of
+    # the inference it measures; the case order is the draw order above, so both plants and every kind are in it)
+    return {"cases": cases, "subsets": {"ci": ci, "half": ids[::2]}}
 
 
 def _flown_cases(flown_winds, cases, used, reserved, master=MASTER_SEED):

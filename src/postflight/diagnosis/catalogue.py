@@ -132,14 +132,16 @@ HYPOTHESES: dict[str, HypothesisSpec] = {
 }
 
 # Floors: estimator scatter between ensemble members with identical settings plus a model-error
-# allowance (log ratios for log features: 0.12 is a factor 1.13 on a level).
+# allowance (log ratios for log features: 0.12 is a factor 1.13 on a level). The 4 Hz energy centroid's
+# 5 s is mostly model error: the time history of the broadband excitation (motor pressure oscillation
+# following the chamber pressure, turbulence following the dynamic pressure) is not known in shape.
 FEATURES: dict[str, FeatureSpec] = {
     s.name: s
     for s in (
         FeatureSpec("a4_est", "degree/s", True, 0.12, "4 Hz level on the estimated rate", "4 Hz level, estimated rate"),
         FeatureSpec("a4_lins", "degree/s", True, 0.12, "4 Hz level on LINS", "4 Hz level, LINS"),
         FeatureSpec("corr_time", "s", True, 0.25, "4 Hz envelope correlation time", "4 Hz envelope correlation time"),
-        FeatureSpec("a4_centroid", "s", False, 3.0, "time centroid of the 4 Hz envelope energy",
+        FeatureSpec("a4_centroid", "s", False, 5.0, "time centroid of the 4 Hz envelope energy",
                     "4 Hz energy time centroid"),
         FeatureSpec("a4_burstiness", "1", True, 0.15, "4 Hz envelope peak-to-median ratio (burstiness)",
                     "4 Hz envelope burstiness"),

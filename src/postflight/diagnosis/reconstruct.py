@@ -307,7 +307,8 @@ class AnalysisContext:
                                 wind=winds[key], seed=int(self.seed * _CASE_SEED + s)))
         return out
 
-    def run(self, variants: list[Variant], n_members: int, *, identify=False, keep_dataset=False, base="updated"):
+    def run(self, variants: list[Variant], n_members: int, *, identify=False, keep_dataset=False, base="updated",
+            first_member=0):
         """Simulate ``variants`` x ``n_members`` and return per-variant feature lists (and the dataset).
 
         Parameters
@@ -323,6 +324,9 @@ class AnalysisContext:
             Also return the simulator output.
         base : {"updated", "fem"}
             Model the variants modify (see :meth:`cases`).
+        first_member : int
+            Index of the first member (members ``first_member .. first_member + n_members - 1``):
+            an ensemble independent of the others starts past their members.
 
         Returns
         -------
@@ -330,14 +334,15 @@ class AnalysisContext:
             Per variant, the members' feature values; with ``keep_dataset``, the simulator
             output too.
         """
-        members = list(range(n_members))
+        members = list(range(first_member, first_member + n_members))
         cases = self.cases(variants, members, base)
         ds = simulate(self.setup, cases)
         views = simulation_views(ds)
         feats = []
         for i, v in enumerate(variants):
-            k = self.base_freq if (base == "updated" and self.updated) else 1.0
-            track = lambda t, v=v, k=k: k * v.freq_factor * self.f1_fem(t)  # noqa: E731
+            # the flight's band for every model: the same estimator on the flight and on each simulation
+            # (a model whose mode sits elsewhere shows what the flight's band would then contain)
+            track = self.f1_flight
             fl = [compute_features(views[i * n_members + j], track, self.f1_fem, window=self.window, tail=self.tail,
                                    halfwidth=self.halfwidth, rigid_band=self.rigid_band, identify=identify)
                   for j in range(n_members)]

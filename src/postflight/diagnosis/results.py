@@ -9,7 +9,7 @@
 from __future__ import annotations
 
 import json
-from dataclasses import MISSING, dataclass, fields
+from dataclasses import MISSING, dataclass, field, fields
 from pathlib import Path
 
 from ..errors import ConfigError
@@ -178,6 +178,17 @@ class Verdict:
         ``nothing_to_explain`` (the nominal reconstruction reproduces the flight), ``explained``
         (a listed cause, or a pair, is retained) or ``unexplained`` (a discrepancy that no listed
         cause explains); :func:`verdict_outcome`.
+    posterior : dict
+        ``{model: probability}`` over ``nothing`` and every listed cause (and the pairs evaluated)
+        (:mod:`postflight.diagnosis.inference`).
+    interval : dict
+        ``{hypothesis: {"80": [lo, hi], "95": [lo, hi], "median": m}}``: credible intervals of each
+        hypothesis parameter (its unit) under its own model.
+    ppc : dict
+        Posterior-predictive check of the best model: ``joint`` tail probability, ``features``
+        ``{feature: two-sided tail probability}``, ``failing`` features, ``model``.
+    inference : dict
+        The whole inference record (method, features used, evidences, notes).
     """
 
     mission: str
@@ -190,6 +201,10 @@ class Verdict:
     evidence_matrix: dict
     summary: str = ""
     outcome: str = ""
+    posterior: dict = field(default_factory=dict)
+    interval: dict = field(default_factory=dict)
+    ppc: dict = field(default_factory=dict)
+    inference: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if not self.outcome:

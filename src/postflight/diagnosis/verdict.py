@@ -23,7 +23,6 @@ Rules (documented in docs/verdict.md):
 
 from __future__ import annotations
 
-import itertools
 import json
 import logging
 from pathlib import Path
@@ -32,18 +31,19 @@ import numpy as np
 import xarray as xr
 
 from .catalogue import FEATURES, HYPOTHESES, PRIMARY
-from .hypotheses import _inside_scatter, compare, variant_for
-from .reconstruct import (AnalysisContext, Variant, discrepancy, envelope_dataset, member_envelopes,
+from .hypotheses import compare, variant_for
+from .inference import (LIKELIHOOD_FEATURES, Ensemble, Inference, clean_members, hypothesis_files, infer,
+                        load_ensembles, pair_axes, pairs_to_test)
+from .reconstruct import (AnalysisContext, Variant, discrepancy, envelope_dataset, member_envelopes, member_matrix,
                           read_envelopes, read_summary, summarise)
 from .results import HypothesisResult, Verdict, read_hypothesis
 
-__all__ = ["decide", "gain", "observable_gain", "run_verdict"]
+__all__ = ["decide", "gain", "observable_gain", "run_verdict", "simulate_pairs"]
 
 log = logging.getLogger(__name__)
 
 ENVELOPE_FLOOR = 1e-6  # deg/s, far below any sensor noise: the log of an empty band stays finite
 COVERAGE_BAND = (5, 95)  # percentiles of the ensemble band the flight's envelope should lie in
-MOVES_FACTOR = 1.5  # a hypothesis's grid "moves" an observable when it spans more than this factor
 
 
 def _load(paths) -> dict[str, HypothesisResult]:
@@ -128,106 +128,103 @@ def observable_gain(ctx: AnalysisContext, flight: dict, nominal: dict, extended:
     return {"observables": obs, "misfit_score_nominal": float(score_nom), "misfit_score_extended": float(score_ext)}
 
 
-def decide(ctx: AnalysisContext, results: dict, nominal: dict, disc: dict, n_members: int, updated=None):
-    """Apply the verdict rules; returns (cause list, joint results, extended Variant or None).
+def decide(ctx: AnalysisContext, results: dict, inference: Inference):
+    """Cause, statuses and extended-model variant from the inference (docs/verdict.md).
 
-    Candidates are the hypotheses that reproduce the discrepancy with no contradiction; the
-    cause is the candidate that leaves the least of the flight unexplained (smallest
-    ``misfit_score`` over every feature, moved or not); the other candidates are marked as
-    discarded alternatives with that reason.  With no candidate, pairs are tested jointly.
+    The cause is the most probable model when the outcome is ``explained`` (``[]`` otherwise); its
+    extended model sets the parameter at its posterior median.  Every hypothesis gets its
+    posterior probability, credible intervals and a sentence in ``notes``; the fit-stage
+    agreements and contradictions stay as the evidence in words.
 
     Parameters
     ----------
     ctx : AnalysisContext
-        Flight features, config and simulator (used only when pairs are simulated).
     results : dict
-        ``{name: HypothesisResult}``; the status and notes of discarded alternatives are updated.
-    nominal, updated : dict
-        Ensemble summaries of the nominal (FEM) and updated models (``updated`` None: no update).
-    disc : dict
-        The discrepancy (:func:`postflight.diagnosis.reconstruct.discrepancy`).
-    n_members : int
-        Members of a joint simulation.
+        ``{name: HypothesisResult}``; status and notes are updated.
+    inference : Inference
+        :func:`postflight.diagnosis.inference.infer`'s result.
+
+    Returns
+    -------
+    cause : list of str
+    variant : Variant or None
     """
-    discrepant = [o for o, d in disc.items() if d["discrepant"]]
-    if not discrepant:
-        return [], [], None
-    cands = [h for h, r in results.items()
-             if r.reproduces_discrepancy and not r.contradictions and r.physically_credible]
-    via_update = []
-    for h in list(cands):
-        r = results[h]
-        if HYPOTHESES[h].scatter_kind != "measured_wind" and r.inside_foreseen_scatter:
-            if r.model_base == "updated":
-                via_update.append(h)
-            # the nominal ensemble already draws this value: it cannot be what sets the flight apart
-            cands.remove(h)
-            r.status = "discarded"
-            base = (" on the model updated to the identified first-mode frequency, which is then what reproduces "
-                    "the flight" if r.model_base == "updated" else "")
-            r.notes.append(f"reproduces the discrepancy{base}, but at {r.parameter} = {r.estimate:.4g} {r.unit}, inside "
-                           f"the foreseen scatter ({r.foreseen_scatter}) that the nominal ensemble already draws: "
-                           f"not a cause")
-    joint = []
-    if not cands and via_update:
-        found = _frequency_from_update(ctx, results, via_update)
-        if found is not None:
-            return found
-    if cands:
-        best = min(cands, key=lambda h: results[h].misfit_score)
-        for h in cands:
-            if h != best:
-                results[h].status = "discarded"
-                results[h].notes.append(
-                    f"reproduces the discrepancy without contradiction, but leaves more of the flight unexplained than "
-                    f"{best} (misfit score {results[h].misfit_score:.1f} vs {results[best].misfit_score:.1f})")
-        return [best], joint, variant_for(best, results[best].estimate)
-    fl = ctx.flight_summary()
-    zc = ctx.config["verdict"]["contradiction_sigma"]
-    tol = ctx.config["verdict"]["reproduce_tolerance"]
-    passing = []
-    for a, b in itertools.combinations(sorted(results), 2):
-        ra, rb = results[a], results[b]
-        moved_a = {o for o in discrepant if _moves(ra, o)}
-        moved_b = {o for o in discrepant if _moves(rb, o)}
-        if not (moved_a | moved_b) >= set(discrepant) or not moved_a or not moved_b:
+    best = inference.best
+    for h, r in results.items():
+        m = inference.models.get(h)
+        if m is None:
             continue
-        if moved_a == moved_b:
-            # both move every discrepant observable over their grids: share them out so that each
-            # reaches its own observable inside its bounds without pushing the other past the flight
-            split = _share_out(ra, rb, sorted(moved_a), fl, tol)
-            if split is None:
-                continue
-            oa, ob = [split[0]], [split[1]]
-        else:
-            # each fitted to the observable it alone moves (or to its own first one)
-            oa = sorted(moved_a - moved_b) or sorted(moved_a)
-            ob = sorted(moved_b - moved_a) or sorted(moved_b)
-        va = variant_for(a, ra.per_observable_fit[oa[0]])
-        vb = variant_for(b, rb.per_observable_fit[ob[0]])
-        v = va.merged(vb)
-        pair_base = "fem" if "fem" in (HYPOTHESES[a].model_base, HYPOTHESES[b].model_base) else "updated"
-        feats = ctx.run([v], n_members, identify=True, base=pair_base)[0]
-        hyp = summarise(feats)
-        misfit = {o: float(hyp[PRIMARY[o]][0] - fl[PRIMARY[o]]) for o in discrepant}
-        reproduces = all(abs(m) <= tol for m in misfit.values())
-        ref = nominal if pair_base == "fem" or updated is None else updated
-        agree, contra, table = compare(fl, ref, hyp, zc=zc, skip={PRIMARY[o] for o in discrepant})
-        entry = {"hypotheses": [a, b],
-                 "values": {a: getattr(va, HYPOTHESES[a].variant_field), b: getattr(vb, HYPOTHESES[b].variant_field)},
-                 "misfit_log": misfit, "reproduces_discrepancy": reproduces, "contradictions": contra,
-                 "agreements": agree, "misfit_score": float(table["_score"]),
-                 "status": "retained" if reproduces and not contra else "discarded"}
-        joint.append(entry)
-        if entry["status"] == "retained":
-            passing.append((entry["misfit_score"], [a, b], v))
-    if passing:
-        score, pair, v = min(passing, key=lambda x: x[0])
-        for e in joint:
-            if e["status"] == "retained" and e["hypotheses"] != pair:
-                e["status"] = "discarded"
-        return pair, joint, v
-    return [], joint, None
+        if m.median is None:
+            r.notes.append(f"posterior probability 0: {'; '.join(inference.notes) or 'no fault region simulated'}")
+            continue
+        lo80, hi80 = m.intervals["80"]
+        r.notes.append(f"posterior probability {m.probability:.3g}; {r.parameter} {m.median:.4g} {r.unit} "
+                       f"(80 % credible {lo80:.4g}-{hi80:.4g}), prior uniform over {m.region[0]:.4g}-{m.region[1]:.4g} "
+                       f"{r.unit} outside the foreseen scatter ({r.foreseen_scatter})")
+    if inference.outcome != "explained":
+        return [], None
+    if "+" in best:
+        a, b = best.split("+")
+        med = inference.models[best].median
+        return [a, b], variant_for(a, med[a]).merged(variant_for(b, med[b]))
+    return [best], variant_for(best, inference.models[best].median)
+
+
+REFERENCE_FIRST_MEMBER = 500  # reference members start here: past every other ensemble's, below reconstruct._CASE_SEED (distinct seeds)
+
+
+def reference_ensemble(ctx: AnalysisContext, n_members: int) -> Ensemble:
+    """The nothing model with members independent of every other ensemble's (the likelihood's correlation).
+
+    Parameters
+    ----------
+    ctx : AnalysisContext
+    n_members : int
+        Members (``verdict.reference_members``), from :data:`REFERENCE_FIRST_MEMBER` on.
+
+    Returns
+    -------
+    Ensemble
+    """
+    base = "updated" if ctx.updated else "fem"
+    feats = ctx.run([Variant()], n_members, base=base, first_member=REFERENCE_FIRST_MEMBER)[0]
+    cols = [list(FEATURES).index(k) for k in LIKELIHOOD_FEATURES]
+    return Ensemble("reference", np.zeros(1), clean_members(member_matrix(feats)[:, cols][None]))
+
+
+def simulate_pairs(ctx: AnalysisContext, inference: Inference, ensembles: dict, n_members: int) -> list[dict]:
+    """Simulate the pairs :func:`~postflight.diagnosis.inference.pairs_to_test` names on their grids.
+
+    Parameters
+    ----------
+    ctx : AnalysisContext
+        Runs the simulations.
+    inference : Inference
+        The single-cause inference (its posteriors set each pair's grid).
+    ensembles : dict
+        :func:`~postflight.diagnosis.inference.load_ensembles`'s result; each pair's
+        :class:`~postflight.diagnosis.inference.Ensemble` is added (key ``"a+b"``).
+    n_members : int
+        Members per grid value (the members of the other ensembles: common random numbers).
+
+    Returns
+    -------
+    list of dict
+        The ``joint`` records of ``verdict.json`` (the grid simulated).
+    """
+    cols = [list(FEATURES).index(k) for k in LIKELIHOOD_FEATURES]
+    joint = []
+    for a, b in pairs_to_test(inference):
+        ax_a, ax_b = pair_axes(inference, a, b)
+        variants = [variant_for(a, va).merged(variant_for(b, vb)) for va in ax_a for vb in ax_b]
+        base = "fem" if "fem" in (HYPOTHESES[a].model_base, HYPOTHESES[b].model_base) else "updated"
+        feats = ctx.run(variants, n_members, base=base)
+        theta = np.array([[va, vb] for va in ax_a for vb in ax_b])
+        members = np.stack([member_matrix(f)[:, cols] for f in feats])
+        ensembles[f"{a}+{b}"] = Ensemble(f"{a}+{b}", theta, clean_members(members), axes=(ax_a, ax_b))
+        joint.append({"hypotheses": [a, b], "base": base, "members": n_members,
+                      "grid": {a: ax_a.tolist(), b: ax_b.tolist()}, "simulations": len(variants) * n_members})
+    return joint
 
 
 def _elastic_rates(ctx, d) -> xr.Dataset:
@@ -250,69 +247,25 @@ def _elastic_rates(ctx, d) -> xr.Dataset:
                               "plane": ("plane", ["pitch", "yaw"], {"units": "1", "long_name": "plane"})})
 
 
-def _frequency_from_update(ctx, results, via_update):
-    """The frequency as the cause when the frequency-updated model alone reproduces the flight.
-
-    ``via_update`` reproduce the discrepancy on the model updated to the identified first-mode
-    frequency at values inside their foreseen scatter: the update does the work. If the
-    identified ratio lies outside the foreseen frequency scatter, the first-mode frequency is
-    named (at the identified ratio); inside it, nothing is (the paper's +8 %, 4.3).
-    Returns ``(cause, joint, variant)`` or None.
-    """
-    name = "modal_frequency"
-    if name not in results or not getattr(ctx, "updated", False):
-        return None
-    ratio = float(ctx.f1_ratio_identified)
-    inside, scatter = _inside_scatter(ctx, name, ratio)
-    if inside:
-        return None
-    r = results[name]
-    r.notes.append(f"the model updated to the identified first-mode frequency (x {ratio:.3f} the FEM, outside the "
-                   f"foreseen {scatter}) reproduces the flight with {', '.join(via_update)} inside their "
-                   f"foreseen scatter: the discrepancy is the frequency's (named at the identified ratio; this "
-                   f"hypothesis's own fit on the FEM model is {r.estimate:.4g})")
-    return [name], [], variant_for(name, ratio)
-
-
-def _serves(result: HypothesisResult, obs, others, flight, tol) -> bool:
-    """Whether a hypothesis's fit to ``obs`` alone is inside its bounds and leaves ``others`` at or under the flight.
-
-    At its per-observable fit to ``obs`` the hypothesis's ensemble curves of the other discrepant
-    observables (interpolated on its grid) must not exceed the flight's value by more than ``tol``
-    (a log ratio): a second cause can then add the rest, but cannot take an overshoot back.
-    """
-    v = result.per_observable_fit.get(obs)
-    lo, hi = result.bounds
-    if v is None or not np.isfinite(v) or not lo < v < hi:
-        return False
-    x = np.asarray(result.grid["values"], float)
-    for o in others:
-        y = np.asarray(result.grid[o], float)
-        ok = np.isfinite(y)
-        if ok.sum() < 2 or np.interp(v, x[ok], y[ok]) > flight[PRIMARY[o]] + tol:
-            return False
-    return True
-
-
-def _share_out(ra: HypothesisResult, rb: HypothesisResult, observables, flight, tol):
-    """For two hypotheses that each move both of two discrepant observables: (obs for a, obs for b) or None.
-
-    The first assignment in which each hypothesis serves its observable (:func:`_serves`); None if
-    neither works or there are not exactly two observables.
-    """
-    if len(observables) != 2:
-        return None
-    for oa, ob in (tuple(observables), tuple(observables[::-1])):
-        if _serves(ra, oa, [ob], flight, tol) and _serves(rb, ob, [oa], flight, tol):
-            return oa, ob
-    return None
-
-
-def _moves(result: HypothesisResult, obs) -> bool:
-    """Whether a hypothesis's grid moves a primary observable substantially (factor > MOVES_FACTOR)."""
-    g = np.asarray(result.grid[obs], float)
-    g = g[np.isfinite(g)]
-    return bool(g.size and (g.max() - g.min()) > np.log(MOVES_FACTOR))
+def _summary_sentence(inf: Inference, results: dict) -> str:
+    """One sentence: the outcome, the cause with its probability and credible interval, or what fails."""
+    best = inf.models[inf.best]
+    if inf.outcome == "nothing_to_explain":
+        return (f"nothing to explain: the nominal model is the most probable ({best.probability:.2f}) and "
+                f"reproduces the flight (joint check p = {inf.ppc['joint']:.2g})")
+    if inf.outcome == "unexplained":
+        fail = ", ".join(FEATURES[k].label for k in inf.ppc["failing"]) or "their joint distribution"
+        return (f"unexplained by the listed causes: the most probable model ({inf.best}, {best.probability:.2f}) "
+                f"does not reproduce the flight (joint check p = {inf.ppc['joint']:.2g}; failing: {fail})")
+    if "+" in inf.best:
+        parts = "; ".join(f"{results[h].parameter} {best.median[h]:.3g} {results[h].unit} (80 % "
+                          f"{best.intervals[h]['80'][0]:.3g}-{best.intervals[h]['80'][1]:.3g})" for h in best.median)
+        return (f"cause: {inf.best.replace('+', ' + ')} (posterior {best.probability:.2f}; {parts}; "
+                f"joint check p = {inf.ppc['joint']:.2g})")
+    r = results[inf.best]
+    lo, hi = best.intervals["80"]
+    return (f"cause: {inf.best} (posterior {best.probability:.2f}; {r.parameter} {best.median:.3g} {r.unit}, "
+            f"80 % credible {lo:.3g}-{hi:.3g}; joint check p = {inf.ppc['joint']:.2g})")
 
 
 def run_verdict(ctx: AnalysisContext, hypothesis_paths, reconstruction, out_json, out_nc, extended_nc,
@@ -343,16 +296,29 @@ def run_verdict(ctx: AnalysisContext, hypothesis_paths, reconstruction, out_json
     nominal = read_summary(recon, "nominal")
     nominal_env = read_envelopes(recon, "nominal")
     disc = discrepancy(ctx, nominal)
-    updated = read_summary(recon, "updated") if ctx.updated else None
-    cause, joint, ext_variant = decide(ctx, results, nominal, disc, n_members, updated)
-    explained = not any(d["discrepant"] for d in disc.values())
+    fl = ctx.flight_summary()
+    ens = load_ensembles(recon, hypothesis_files(hypothesis_paths), bool(ctx.updated))
+    r_id = float(ctx.f1_ratio_identified) if ctx.updated else None
+    reference = reference_ensemble(ctx, int(ctx.config["verdict"].get("reference_members", 32)))
+    bounds = {h: tuple(r.bounds) for h, r in results.items()}
+    inf = infer(ens, fl, mission_spec=ctx.mission.spec, bounds=bounds, r_id=r_id, reference=reference)
+    joint = simulate_pairs(ctx, inf, ens, ens["nothing"].members.shape[1])
+    if joint:
+        inf = infer(ens, fl, mission_spec=ctx.mission.spec, bounds=bounds, r_id=r_id, reference=reference)
+        for e in joint:
+            m = inf.models["+".join(e["hypotheses"])]
+            e.update({"probability": m.probability, "log_evidence": m.log_evidence, "median": m.median,
+                      "interval": m.intervals, "status": "retained" if inf.best == m.name and
+                      inf.outcome == "explained" else "discarded"})
+    cause, ext_variant = decide(ctx, results, inf)
+    explained = inf.outcome == "nothing_to_explain"
     run_variant = ext_variant if ext_variant is not None else Variant()
     ext_base = HYPOTHESES[cause[0]].model_base if len(cause) == 1 else "updated"
     ext_feats, ext_ds = ctx.run([run_variant], n_members, identify=False, keep_dataset=True, base=ext_base)
     ext_feats = ext_feats[0]
     g = gain(ctx.flight, nominal_env, ext_feats, ctx.window)
-    fl = ctx.flight_summary()
     g.update(observable_gain(ctx, fl, nominal, summarise(ext_feats)))
+    g["out_of_sample"] = inf.out_of_sample
     a4 = disc["a4"]
     extended = {}
     if ext_variant is not None:
@@ -361,12 +327,7 @@ def run_verdict(ctx: AnalysisContext, hypothesis_paths, reconstruction, out_json
     for h, r in results.items():  # the verdict's word is final on status
         r.status = "retained" if h in cause else "discarded"
     f1_ref = float(ctx.f1_flight(ctx.band_time))
-    if explained:
-        summary = "nothing to explain: the nominal reconstruction agrees with the flight within its uncertainty"
-    elif cause:
-        summary = f"cause: {' + '.join(cause)}"
-    else:
-        summary = "unexplained by the listed causes"
+    summary = _summary_sentence(inf, results)
     verdict = Verdict(
         mission=ctx.mission.name,
         discrepancy={
@@ -383,6 +344,13 @@ def run_verdict(ctx: AnalysisContext, hypothesis_paths, reconstruction, out_json
         gain=g,
         evidence_matrix={h: {k: r.evidence[k]["evidence"] for k in FEATURES} for h, r in results.items()},
         summary=summary,
+        outcome=inf.outcome,
+        posterior={k: m.probability for k, m in inf.models.items()},
+        interval={k: ({**m.intervals, "median": m.median} if "+" not in k else
+                      {h: {**m.intervals[h], "median": m.median[h]} for h in m.median})
+                  for k, m in inf.models.items() if m.median is not None},
+        ppc={"model": inf.best, **inf.ppc},
+        inference=inf.to_json(),
     )
     write_json(verdict.to_json(), out_json)
     inputs = [ctx.mission_path, ctx.level1_path, ctx.trajectory_path, ctx.sounding_path, str(recon)] + list(hypothesis_paths)

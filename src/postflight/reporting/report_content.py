@@ -491,7 +491,7 @@ def _load_hypotheses(res: Path) -> tuple[dict, list, list]:
 def _reason(d: HypothesisResult) -> list:
     """Why a hypothesis is retained or discarded, in plain words (from its result and the verdict's notes)."""
     if d.status == "retained":
-        return ["reproduces the discrepancy and none of its consequences contradicts the flight"] + list(d.notes)
+        return ["the most probable model, and the flight passes its posterior-predictive check"] + list(d.notes)
     out = []
     if not d.reproduces_discrepancy and not d.notes:
         out.append("does not reproduce the discrepancy")
@@ -629,6 +629,39 @@ def _evidence_matrix(sec, hyps: dict) -> None:
     sec.paragraph(text)
 
 
+def _posterior_tables(sec, v: Verdict, vh: dict) -> None:
+    """Posterior probability, evidence and credible intervals of every model; the check of the best one."""
+    if not v.posterior:
+        sec.warning("verdict.json has no posterior (written by an earlier version): rerun the verdict.")
+        return
+    models = (v.inference or {}).get("models", {})
+    rows = []
+    for k, p in sorted(v.posterior.items(), key=lambda kv: -kv[1]):
+        iv = v.interval.get(k)
+        if iv is None:
+            est = "-"
+        elif "+" in k:
+            est = "; ".join(f"{h} {d['median']:.3g} (80 % {d['80'][0]:.3g}-{d['80'][1]:.3g})" for h, d in iv.items())
+        else:
+            unit = vh.get(k, {}).get("unit", "")
+            est = f"{iv['median']:.3g} {unit} (80 % {iv['80'][0]:.3g}-{iv['80'][1]:.3g}; 95 % {iv['95'][0]:.3g}-{iv['95'][1]:.3g})"
+        rows.append({"model": k, "posterior probability": p,
+                     "log evidence": models.get(k, {}).get("log_evidence"), "parameter (posterior)": est})
+    sec.table(rows, caption="Posterior probability of each model (nothing: the model after flight; each cause: a "
+                            "departure outside the foreseen scatter, uniform prior; pairs on a 3 x 3 grid), its log "
+                            "evidence and the parameter's credible intervals (verdict.json, posterior, interval; "
+                            "docs/verdict.md)", id="verdict-posterior", fmt=".3g")
+    ppc = v.ppc or {}
+    if ppc.get("features"):
+        rows = [{"feature": f"{_label(k)} ({k})", "two-sided tail probability": p,
+                 "check": "fails" if k in ppc.get("failing", []) else "passes"}
+                for k, p in sorted(ppc["features"].items(), key=lambda kv: kv[1])]
+        sec.table(rows, caption=f"Posterior-predictive check of the most probable model ({ppc.get('model')}): joint "
+                                f"tail probability {ppc.get('joint', float('nan')):.3g} over {ppc.get('dof')} features "
+                                "(below 0.01: unexplained); per feature (verdict.json, ppc)", id="verdict-ppc",
+                  fmt=".3g")
+
+
 def _verdict_section(rep, res: Path, hyps: dict, v: Verdict | None, window) -> None:
     sec = rep["verdict"]
     if v is None:
@@ -639,21 +672,12 @@ def _verdict_section(rep, res: Path, hyps: dict, v: Verdict | None, window) -> N
     disc = v.discrepancy
     vh = v.hypotheses
     ext = v.extended_model.get("hypotheses", {})
-    if disc.get("explained"):
-        sec.paragraph("Verdict: nothing to explain. The nominal reconstruction agrees with the flight within its "
-                      "uncertainty, so no cause is named.")
-    elif cause:
-        parts = []
-        for h in cause:
-            d = vh[h]
-            desc = hyps[h].description if h in hyps else h
-            iv = d["interval"] or [np.nan, np.nan]
-            parts.append(f"{h} ({desc}), {d['parameter']} = {_value(d['estimate'], d['unit'])} "
-                         f"[{iv[0]:.3g}, {iv[1]:.3g}]")
-        sec.paragraph(f"Verdict: the discrepancy is explained by {' together with '.join(parts)}.")
-    else:
-        sec.paragraph("Verdict: unexplained by the listed causes. No hypothesis (alone or in a tested pair) reproduces "
-                      "the discrepancy without contradicting the flight.")
+    outcome = v.outcome or ("nothing_to_explain" if disc.get("explained") else ("explained" if cause else
+                                                                                  "unexplained"))
+    words = {"nothing_to_explain": "nothing to explain", "explained": "explained",
+             "unexplained": "unexplained by the listed causes"}[outcome]
+    sec.paragraph(f"Verdict: {words}. {v.summary[0].upper() + v.summary[1:] if v.summary else ''}")
+    _posterior_tables(sec, v, vh)
     _, stale = _final_results(hyps, v)
     if stale:
         sec.warning(f"verdict.json does not match hypotheses/*.json for {', '.join(stale)}: it comes from an earlier "
@@ -669,13 +693,6 @@ def _verdict_section(rep, res: Path, hyps: dict, v: Verdict | None, window) -> N
         "retained": [h for h, d in vh.items() if d["status"] == "retained"] or ["none"],
         "discarded": [h for h, d in vh.items() if d["status"] != "retained"] or ["none"],
     }, caption="Verdict (verdict.json)", id="verdict-summary", fmt=".3g")
-    joint = v.joint
-    if joint:
-        rows = [{"pair": " + ".join(j.get("hypotheses", [])),
-                 "values": "; ".join(f"{k} = {x:.4g}" for k, x in (j.get("values") or {}).items()),
-                 "reproduces discrepancy": j.get("reproduces_discrepancy"),
-                 "contradictions": j.get("contradictions") or ["none"], "status": j.get("status")} for j in joint]
-        sec.table(rows, caption="Pairs of hypotheses simulated jointly (verdict.json, joint)", id="verdict-joint")
     if ext:
         rows = [{"hypothesis": h, "parameter": p, "value": _value(x, vh[h]["unit"] if h in vh else None)}
                 for h, params in ext.items() for p, x in params.items()]

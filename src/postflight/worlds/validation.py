@@ -382,7 +382,102 @@ def score_case(campaign: dict, case: dict, verdict: dict, levels: dict, referenc
             evidence[c] = {"status": h.get("status"), "reproduces_discrepancy": h.get("reproduces_discrepancy"),
                            "misfit_score": h.get("misfit_score"), "contradictions": h.get("contradictions", [])}
     row["evidence"] = json.dumps(evidence, sort_keys=True)
+    row.update(_calibration_fields(case, verdict, true, hidden))
     return row
+
+
+def _true_model(case: dict, true: list) -> str | None:
+    """The verdict model key the case's truth is (``nothing``, a cause, ``a+b``); None: not a listed model."""
+    if case.get("unmodelled"):
+        return None
+    return "+".join(sorted(true)) if true else "nothing"
+
+
+def _calibration_fields(case: dict, verdict: dict, true: list, hidden: dict) -> dict:
+    """Posterior of the true model and coverage of the true values by the 80 % credible intervals.
+
+    Reads ``verdict.json``'s ``posterior`` and ``interval`` (empty cells for a verdict without them).
+    A reduced damping counts ``modal_damping`` and ``nothing`` together (naming either is right).
+    """
+    post = verdict.get("posterior") or {}
+    intervals = verdict.get("interval") or {}
+    tm = _true_model(case, true)
+    out = {"posterior": json.dumps(post, sort_keys=True), "true_model": tm or ""}
+    if not post or tm is None:
+        out["p_true"] = None
+    elif tm == "modal_damping":
+        out["p_true"] = float(post.get("modal_damping", 0.0) + post.get("nothing", 0.0))
+    else:
+        out["p_true"] = float(post.get(tm, 0.0))
+    for c in CAUSES:
+        out[f"post_low80_{c}"] = out[f"post_high80_{c}"] = out[f"covered80_{c}"] = None
+        if c not in hidden or c not in true or not intervals:
+            continue
+        iv = intervals.get(tm, {}).get(c) if tm and "+" in tm else intervals.get(c)
+        if not iv or "80" not in iv:
+            continue
+        lo, hi = (float(x) for x in iv["80"])
+        out[f"post_low80_{c}"], out[f"post_high80_{c}"] = lo, hi
+        out[f"covered80_{c}"] = bool(lo <= float(hidden[c]) <= hi)
+    return out
+
+
+RELIABILITY_BINS = np.linspace(0.0, 1.0, 6)  # five probability bins of width 0.2
+
+
+def calibration(rows: list[dict]) -> dict:
+    """Brier score, reliability table and 80 % interval coverage of the campaign's posteriors.
+
+    Every case whose truth is a listed model (``nothing``, a cause, a pair) contributes one
+    (probability, outcome) pair per model of its posterior (outcome 1 for the true model; a
+    reduced damping: ``modal_damping`` and ``nothing`` merged). The Brier score is the mean over
+    cases of the sum of squared errors over the models; ``brier_uniform`` is that of a posterior
+    spread evenly over the same models (the no-skill reference). Reliability: per probability bin,
+    the mean probability and the observed frequency with its Wilson 95 % interval. Coverage: the
+    fraction of true causes' values inside their 80 % credible interval, with its Wilson interval.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`score_case` rows.
+
+    Returns
+    -------
+    dict
+        ``n_cases``, ``brier``, ``brier_uniform``, ``reliability`` (list of ``{low, high, n, mean_p,
+        frequency, wlow, whigh}``), ``coverage80`` (``{n, covered, rate, low, high}``).
+    """
+    pairs, brier, brier_u = [], [], []
+    for r in rows:
+        post = json.loads(r.get("posterior") or "{}")
+        tm = r.get("true_model")
+        if not post or not tm:
+            continue
+        if tm == "modal_damping":
+            post = dict(post)
+            post["modal_damping"] = post.get("modal_damping", 0.0) + post.pop("nothing", 0.0)
+        keys = sorted(set(post) | {tm})
+        e = [(float(post.get(k, 0.0)), 1.0 if k == tm else 0.0) for k in keys]
+        pairs += e
+        brier.append(sum((p - o) ** 2 for p, o in e))
+        brier_u.append(sum((1.0 / len(keys) - o) ** 2 for _, o in e))
+    rel = []
+    if pairs:
+        p = np.array([a for a, _ in pairs])
+        o = np.array([b for _, b in pairs])
+        for lo, hi in zip(RELIABILITY_BINS[:-1], RELIABILITY_BINS[1:]):
+            sel = (p >= lo) & ((p < hi) if hi < 1 else (p <= hi))
+            n = int(sel.sum())
+            k = int(o[sel].sum())
+            wl, wh = wilson_interval(k, n) if n else (math.nan, math.nan)
+            rel.append({"low": float(lo), "high": float(hi), "n": n, "mean_p": float(p[sel].mean()) if n else math.nan,
+                        "frequency": k / n if n else math.nan, "wlow": wl, "whigh": wh})
+    cov = [r[f"covered80_{c}"] for r in rows for c in CAUSES if r.get(f"covered80_{c}") is not None]
+    k, n = int(sum(bool(x) for x in cov)), len(cov)
+    lo, hi = wilson_interval(k, n) if n else (math.nan, math.nan)
+    return {"n_cases": len(brier), "brier": float(np.mean(brier)) if brier else math.nan,
+            "brier_uniform": float(np.mean(brier_u)) if brier_u else math.nan, "reliability": rel,
+            "coverage80": {"n": n, "covered": k, "rate": k / n if n else math.nan, "low": lo, "high": hi}}
 
 
 # ------------------------------------------------------------------------------------------ statistics
@@ -447,9 +542,80 @@ def summarise(rows: list[dict]) -> dict:
         conf.setdefault(r["kind"], {}).setdefault(r["predicted"], 0)
         conf[r["kind"]][r["predicted"]] += 1
     return {"overall": _rate(rows), "plant": by(lambda r: r["plant"]), "kind": by(lambda r: r["kind"]),
+            "calibration": {"all": calibration(rows),
+                            **{p: calibration([r for r in rows if r["plant"] == p])
+                               for p in sorted({r["plant"] for r in rows})}},
+            "listed_on_no_cause": _listed_on_no_cause(rows),
             "detectability": by(lambda r: r["detectability_bin"]), "size": by(lambda r: r["size_bin"]),
             "plant_detectability": by(lambda r: f"{r['plant']}, {r['detectability_bin']}"),
             "confusion": conf, "misses": [r for r in rows if not r["correct"]]}
+
+
+def _listed_on_no_cause(rows: list[dict]) -> dict:
+    """Per plant: how many nothing/unmodelled cases got a listed cause (Wilson 95 % interval)."""
+    out = {}
+    for p in sorted({r["plant"] for r in rows}):
+        sel = [r for r in rows if r["plant"] == p and r["expected"] == "no listed cause"]
+        k = sum(1 for r in sel if json.loads(r["cause"] or "[]"))
+        lo, hi = wilson_interval(k, len(sel)) if sel else (math.nan, math.nan)
+        out[p] = {"n": len(sel), "listed": k, "rate": k / len(sel) if sel else math.nan, "low": lo, "high": hi}
+    return out
+
+
+def _reliability_figure(cal: dict) -> str:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.0, 4.6))
+    ax.plot([0, 1], [0, 1], "k:", lw=1, label="perfect calibration")
+    for name, c in cal.items():
+        rel = [b for b in c["reliability"] if b["n"] > 0]
+        if not rel:
+            continue
+        x = [b["mean_p"] for b in rel]
+        y = [b["frequency"] for b in rel]
+        err = [[b["frequency"] - b["wlow"] for b in rel], [b["whigh"] - b["frequency"] for b in rel]]
+        ax.errorbar(x, y, yerr=err, fmt="o-", capsize=3, label=f"{name} (Brier {c['brier']:.3f}, "
+                                                              f"uniform {c['brier_uniform']:.3f})")
+    ax.set_xlabel("posterior probability of a model (bin mean)")
+    ax.set_ylabel("frequency the model is the truth")
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return _png(fig)
+
+
+def _calibration_html(s: dict) -> str:
+    cal = s["calibration"]
+    rows = ""
+    for name, c in cal.items():
+        cv = c["coverage80"]
+        rows += (f"<tr><td>{html.escape(name)}</td><td>{c['n_cases']}</td><td>{_fmt(c['brier'])}</td>"
+                 f"<td>{_fmt(c['brier_uniform'])}</td><td>{cv['covered']}/{cv['n']} = "
+                 f"{_fmt(100 * cv['rate'] if cv['n'] else math.nan, 2)} % [{_fmt(100 * cv['low'], 2)}, "
+                 f"{_fmt(100 * cv['high'], 2)}]</td></tr>")
+    rel = ""
+    for b in cal["all"]["reliability"]:
+        rel += (f"<tr><td>{b['low']:.1f}-{b['high']:.1f}</td><td>{b['n']}</td><td>{_fmt(b['mean_p'])}</td>"
+                f"<td>{_fmt(b['frequency'])}</td><td>[{_fmt(b['wlow'])}, {_fmt(b['whigh'])}]</td></tr>")
+    lnc = "".join(f"<li><b>{html.escape(p)}</b>: {d['listed']}/{d['n']} nothing/unmodelled cases got a listed cause"
+                  f" ({_fmt(100 * d['rate'] if d['n'] else math.nan, 2)} %, Wilson [{_fmt(100 * d['low'], 2)}, "
+                  f"{_fmt(100 * d['high'], 2)}] %)</li>" for p, d in s["listed_on_no_cause"].items())
+    return f"""<h2>Calibration of the posterior probabilities</h2>
+<p>Every case whose truth is a listed model (nothing, a cause, a pair; not the unmodelled effects) gives one
+(probability, truth) pair per model of its posterior (verdict.json, posterior). Brier score: mean over cases of the
+squared errors summed over the models (lower is better; "uniform": the posterior spread evenly over the same
+models). Coverage: true values inside their 80 % credible interval (verdict.json, interval; calibrated: 70-90 %).</p>
+<table><tr><th>plant</th><th>cases</th><th>Brier</th><th>Brier, uniform</th><th>80 % interval coverage</th></tr>
+{rows}</table>
+<img src="{_reliability_figure(cal)}" alt="reliability diagram">
+<table><tr><th>probability bin</th><th>n</th><th>mean probability</th><th>frequency</th><th>Wilson 95 %</th></tr>
+{rel}</table><ul>{lnc}</ul>
+"""
 
 
 # ------------------------------------------------------------------------------------------ outputs
@@ -457,8 +623,9 @@ def _columns():
     head = ["case", "plant", "mission", "seed", "sounding", "flown_wind", "kind", "effects", "model_errors",
             "unmodelled", "expected", "outcome", "cause", "predicted", "correct", "a4_ratio", "rigid_ratio",
             "detectability", "detectability_bin", "size_position", "size_bin"]
-    per = [f"{p}_{c}" for c in CAUSES for p in ("truth", "truth_effective", "estimate", "low", "high")]
-    return head + per + ["summary", "evidence"]
+    per = [f"{p}_{c}" for c in CAUSES for p in ("truth", "truth_effective", "estimate", "low", "high",
+                                                "post_low80", "post_high80", "covered80")]
+    return head + per + ["true_model", "p_true", "posterior", "summary", "evidence"]
 
 
 def write_cases_csv(rows: list[dict], path) -> Path:
@@ -651,6 +818,7 @@ a listed cause or pair named exactly (zero or reduced damping: nothing or <code>
 {"<p><b>Cases without a score:</b> " + html.escape(", ".join(failed)) + "</p>" if failed else ""}
 <h2>Confusion matrix</h2><p>Rows: the truth's kind; columns: the verdict's outcome, or the named cause(s) when it
 names one.</p><table>{conf}</table>
+{_calibration_html(s)}
 <h2>Breakdown</h2>
 {_table("per plant", s["plant"], "plant")}
 {_table("per effect kind", s["kind"], "kind")}

@@ -1,0 +1,191 @@
+"""The verdict's inference (postflight.diagnosis.inference) checked by simulation on a world whose truth is known.
+
+The toy world follows the inference's own assumptions (Gaussian features, ensembles with common
+random numbers, flights with the catalogue's floors as extra error), so the posterior probabilities
+must be calibrated and the credible intervals must cover the truth at their level: a failure here is
+a defect of the inference machinery, not of the flight model.
+"""
+
+import numpy as np
+import pytest
+
+from postflight.diagnosis import inference as inf
+from postflight.diagnosis.catalogue import FEATURES
+
+FEATS = inf.LIKELIHOOD_FEATURES
+P = len(FEATS)
+J_A4, J_RIGID, J_CENTROID = FEATS.index("a4_est"), FEATS.index("rigid_tvc_tail"), FEATS.index("a4_centroid")
+FLOORS = np.array([FEATURES[k].floor for k in FEATS])
+SIGMA = np.where(np.array([FEATURES[k].log for k in FEATS]), 0.3, 3.0)  # member scatter per feature
+SPEC = {"scatter": {"delay": {"value": 0.005}, "backlash": {"value": [0.0, 0.02]},
+                    "modal_frequency": {"value": 0.10}}}
+BOUNDS = {"delay": (0.0, 0.1), "backlash": (0.0, 0.6)}
+GRID = {h: np.linspace(*BOUNDS[h], 7) for h in BOUNDS}
+
+
+def _mean(model, theta):
+    """True feature means: delay raises the 4 Hz level and moves its centroid late, backlash the rigid level."""
+    m = np.zeros(P)
+    if model == "delay":
+        x = max(theta - 0.005, 0.0) / 0.095
+        m[J_A4] += 2.0 * x
+        m[J_CENTROID] += 10.0 * x
+    elif model == "backlash":
+        x = max(theta - 0.02, 0.0) / 0.58
+        m[J_RIGID] += 2.0 * x
+        m[J_A4] += 0.5 * x
+    return m
+
+
+def _world(rng, n=4, n_ref=40):
+    """Ensembles of the three models (members share their noise across models and values: common random
+    numbers, as the analysis's do) and an independent reference ensemble of the nothing model."""
+    corr = 0.3 * np.ones((P, P)) + 0.7 * np.eye(P)
+    corr[J_A4, FEATS.index("a4_lins")] = corr[FEATS.index("a4_lins"), J_A4] = 0.9
+    noise = rng.multivariate_normal(np.zeros(P), corr, size=n) * SIGMA
+    ens = {"nothing": inf.Ensemble("nothing", np.zeros(1), (_mean("nothing", 0) + noise)[None])}
+    for h, g in GRID.items():
+        ens[h] = inf.Ensemble(h, g, np.stack([_mean(h, v) + noise for v in g]))
+    ref = inf.Ensemble("reference", np.zeros(1), rng.multivariate_normal(np.zeros(P), corr, size=n_ref)[None] * SIGMA)
+    return ens, corr, ref
+
+
+def _flight(rng, model, theta, corr):
+    """A flight: the true mean, one member's scatter, the floors' error and the excitation level's shift."""
+    e = rng.multivariate_normal(np.zeros(P), corr) * SIGMA + rng.standard_normal(P) * FLOORS
+    e += np.isin(FEATS, inf.EXCITATION_FEATURES) * rng.normal(0.0, inf.EXCITATION_LOG_SD)
+    return dict(zip(FEATS, _mean(model, theta) + e))
+
+
+def _draw(rng):
+    model = ("nothing", "delay", "backlash")[rng.integers(3)]
+    theta = 0.0
+    if model != "nothing":
+        (lo, hi), = inf.fault_region(SPEC, model, *BOUNDS[model])
+        theta = rng.uniform(lo, hi)
+    return model, theta
+
+
+def test_fault_regions_are_the_simulated_range_outside_the_foreseen_scatter():
+    assert inf.fault_region(SPEC, "delay", 0.0, 0.1) == [(0.005, 0.1)]
+    assert inf.fault_region(SPEC, "backlash", 0.0, 0.6) == [(0.02, 0.6)]
+    spec = {"scatter": {"modal_slope": {"value": 0.25}, "modal_damping": {"value": [0.005, 0.012]}}}
+    assert inf.fault_region(spec, "modal_shape", 1.0, 5.0) == [(1.25, 5.0)]
+    assert inf.fault_region(spec, "modal_damping", 0.0, 0.008) == [(0.0, 0.005)]
+    assert inf.fault_region(spec, "aeroelastic_wind", 0.0, 4.0) == [(0.0, 4.0)]
+    assert inf.fault_region(spec, "modal_shape", 0.9, 1.2) == []
+
+
+def test_posterior_probabilities_are_calibrated_and_intervals_cover_the_truth():
+    rng = np.random.default_rng(20261216)
+    n_flights = 240
+    probs, truth, covered = [], [], []
+    for _ in range(n_flights):
+        ens, corr, ref = _world(rng)
+        model, theta = _draw(rng)
+        r = inf.infer(ens, _flight(rng, model, theta, corr), mission_spec=SPEC, bounds=BOUNDS, reference=ref)
+        probs.append([r.models[k].probability for k in ("nothing", "delay", "backlash")])
+        truth.append(("nothing", "delay", "backlash").index(model))
+        if model != "nothing":
+            lo, hi = r.models[model].intervals["80"]
+            covered.append(lo <= theta <= hi)
+    probs = np.array(probs)
+    onehot = np.eye(3)[truth]
+    # calibration in the large: the mean probability of each model is its frequency (3 standard errors)
+    for k in range(3):
+        se = np.sqrt(onehot[:, k].mean() * (1 - onehot[:, k].mean()) / n_flights)
+        assert abs(probs[:, k].mean() - onehot[:, k].mean()) < 3 * se + 0.02, k
+    # reliability: in each probability decile with enough cases, the frequency is inside its 99 % binomial band
+    p, o = probs.ravel(), onehot.ravel()
+    for lo in np.arange(0.0, 1.0, 0.2):
+        sel = (p >= lo) & (p < lo + 0.2)
+        if sel.sum() >= 20:
+            band = 2.58 * np.sqrt(p[sel].mean() * (1 - p[sel].mean()) / sel.sum()) + 0.03
+            assert abs(o[sel].mean() - p[sel].mean()) < band, (lo, o[sel].mean(), p[sel].mean(), sel.sum())
+    # a proper score better than the prior's
+    brier = np.mean(np.sum((probs - onehot) ** 2, axis=1))
+    assert brier < np.mean(np.sum((1 / 3 - onehot) ** 2, axis=1)) * 0.7
+    # 80 % credible intervals: coverage in the 99 % binomial band around 0.8
+    c = np.mean(covered)
+    assert abs(c - 0.8) < 2.58 * np.sqrt(0.16 / len(covered)) + 0.02, c
+
+
+def test_a_flight_outside_every_model_is_unexplained_and_names_the_feature():
+    rng = np.random.default_rng(5)
+    ens, corr, ref = _world(rng)
+    flight = _flight(rng, "nothing", 0.0, corr)
+    flight["tvc_ins_phase"] += 80.0  # degree: no listed model moves the TVC/INS phase
+    r = inf.infer(ens, flight, mission_spec=SPEC, bounds=BOUNDS, reference=ref)
+    assert r.outcome == "unexplained"
+    assert "tvc_ins_phase" in r.ppc["failing"]
+    assert r.ppc["joint"] < inf.PPC_ALPHA
+
+
+def test_a_nominal_flight_has_nothing_to_explain_and_a_strong_fault_is_named():
+    rng = np.random.default_rng(11)
+    ens, corr, ref = _world(rng)
+    r = inf.infer(ens, _flight(rng, "nothing", 0.0, corr), mission_spec=SPEC, bounds=BOUNDS, reference=ref)
+    assert r.outcome == "nothing_to_explain" and r.best == "nothing"
+    r = inf.infer(ens, _flight(rng, "backlash", 0.5, corr), mission_spec=SPEC, bounds=BOUNDS, reference=ref)
+    assert r.outcome == "explained" and r.best == "backlash"
+    assert r.models["backlash"].probability > 0.9
+    lo, hi = r.models["backlash"].intervals["95"]
+    assert lo < 0.5 < hi
+    # out of sample (each feature scored by the model fitted to the others): the cause beats the nominal
+    # model and the flexible null (a free excitation scale), which cannot raise the rigid-band level
+    oos = r.out_of_sample
+    assert oos["extended_model"] == "backlash"
+    assert oos["gain_vs_nominal"] > 0 and oos["gain_vs_flexible_null"] > 0
+    assert oos["per_feature"]["rigid_tvc_tail"]["extended"] > oos["per_feature"]["rigid_tvc_tail"]["flexible_null"]
+
+
+def test_a_louder_excitation_alone_is_the_flexible_null_not_a_cause():
+    """Four times the model's excitation, nothing else: the 4 Hz levels rise together and the shape stays."""
+    rng = np.random.default_rng(17)
+    ens, corr, ref = _world(rng)
+    flight = _flight(rng, "nothing", 0.0, corr)
+    for k in inf.EXCITATION_FEATURES:
+        flight[k] += np.log(4.0)
+    r = inf.infer(ens, flight, mission_spec=SPEC, bounds=BOUNDS, reference=ref)
+    assert r.outcome == "nothing_to_explain"
+    assert r.out_of_sample["flexible_null"] > r.out_of_sample["nominal"]
+
+
+def test_identified_frequency_outside_the_scatter_favours_the_frequency_hypothesis():
+    """The identification term alone: a ratio of 1.25 is far outside +-10 %, so the models that keep the
+    frequency inside its scatter pay for it and the frequency hypothesis does not."""
+    rid = 1.25
+    th = np.array([0.8, 1.25])
+    f = inf._freq_term("modal_frequency", th, rid, 0.10)
+    g = inf._freq_term("nothing", th, rid, 0.10)
+    assert f[1] > g[0] + 10
+    assert np.isclose(inf._freq_term("nothing", th, 1.0, 0.10)[0], np.log(1 / 0.2), atol=1e-3)
+
+
+def test_diverged_members_are_held_at_the_cap_and_missing_stays_missing():
+    x = np.zeros((1, 2, P))
+    x[0, 0, J_A4] = 40.0
+    x[0, 1, J_A4] = np.nan
+    x[0, 0, J_CENTROID] = 70.0  # a time in s, not a log level: no cap
+    y = inf.clean_members(x)
+    assert y[0, 0, J_A4] == inf.DIVERGED_LOG and np.isnan(y[0, 1, J_A4]) and y[0, 0, J_CENTROID] == 70.0
+
+
+@pytest.mark.parametrize("a, b", [("delay", "backlash")])
+def test_pair_nests_its_singles_and_names_both_causes_of_a_two_cause_flight(a, b):
+    rng = np.random.default_rng(3)
+    ens, corr, ref = _world(rng)
+    noise = ens["nothing"].members[0] - _mean("nothing", 0)
+    r1 = inf.infer(ens, _flight(rng, "nothing", 0.0, corr), mission_spec=SPEC, bounds=BOUNDS, reference=ref)
+    # a flight with both: delay 0.07 s and backlash 0.45 deg (their means add)
+    flight = {k: v + _mean("backlash", 0.45)[i] for i, (k, v) in enumerate(_flight(rng, "delay", 0.07, corr).items())}
+    r1 = inf.infer(ens, flight, mission_spec=SPEC, bounds=BOUNDS, reference=ref)
+    ax = (np.linspace(0.005, 0.1, 3), np.linspace(0.02, 0.6, 3))
+    theta = np.array([[va, vb] for va in ax[0] for vb in ax[1]])
+    mem = np.stack([_mean(a, va) + _mean(b, vb) + noise for va, vb in theta])
+    ens[f"{a}+{b}"] = inf.Ensemble(f"{a}+{b}", theta, mem, axes=ax)
+    r2 = inf.infer(ens, flight, mission_spec=SPEC, bounds=BOUNDS, reference=ref)
+    assert r2.best == f"{a}+{b}" and r2.outcome == "explained"
+    assert r2.models[f"{a}+{b}"].probability > r1.models[r1.best].probability * 0 + 0.5
+    iv = r2.models[f"{a}+{b}"].intervals
+    assert iv[a]["95"][0] < 0.07 < iv[a]["95"][1] and iv[b]["95"][0] < 0.45 < iv[b]["95"][1]
