@@ -101,7 +101,11 @@ PRIOR_DOF = 4.0  # pseudo-degrees of freedom of the reference variance in each e
 SHRINK_MIN = 0.1  # least shrinkage of the residual correlation towards the identity
 FINE = 401  # points of the theta grid the likelihood is interpolated on
 DIVERGED_LOG = 20.0  # a diverged member's log level is held here (exp(20) = 5e8 times the unit)
-PPC_ALPHA = 0.01  # joint posterior-predictive tail probability below which the flight is "unexplained"
+#: Joint posterior-predictive tail probability below which the flight is "unexplained": 0.001 (about 3.3 sigma),
+#: a strong statement, since the models' own form errors (an independent plant's) already lower the tail
+#: probability of flights they do explain (tuning campaign: a x1.35 frequency flight, named right, checked
+#: at 0.0012 on the energy centroid and the TVC/INS phase)
+PPC_ALPHA = 0.001
 PPC_FEATURE_ALPHA = 0.01  # a feature "fails" the check below this two-sided tail probability
 #: Prior weight of each model (normalised over the models evaluated): the flight is a priori as likely
 #: nominal as affected by any one listed cause, but for a structural damping below the foreseen range,

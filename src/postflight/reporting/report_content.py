@@ -658,7 +658,7 @@ def _posterior_tables(sec, v: Verdict, vh: dict) -> None:
                 for k, p in sorted(ppc["features"].items(), key=lambda kv: kv[1])]
         sec.table(rows, caption=f"Posterior-predictive check of the most probable model ({ppc.get('model')}): joint "
                                 f"tail probability {ppc.get('joint', float('nan')):.3g} over {ppc.get('dof')} features "
-                                "(below 0.01: unexplained); per feature (verdict.json, ppc)", id="verdict-ppc",
+                                "(below 0.001: unexplained); per feature, failing below 0.01 (verdict.json, ppc)", id="verdict-ppc",
                   fmt=".3g")
 
 
