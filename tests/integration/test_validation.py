@@ -132,7 +132,7 @@ def test_ci_subset_end_to_end(wf):
             est = v["hypotheses"][c]["estimate"]
             assert float(row[f"estimate_{c}"]) == pytest.approx(est)
     page = (out / "report.html").read_text()
-    assert page.count("data:image/png;base64,") == 2 and "Confusion matrix" in page and "Wilson" in page
+    assert page.count("data:image/png;base64,") == 3 and "Confusion matrix" in page and "Wilson" in page
     assert "http://" not in page and "https://" not in page
     for b in ("synthesize_validation_case", "analyse_validation_case"):
         assert (wf / f"benchmarks/validation/{ids[0]}/{b}.tsv").is_file()

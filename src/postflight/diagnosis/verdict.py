@@ -1,24 +1,21 @@
 """The verdict: name the cause (or say there is nothing to explain, or that it is unexplained), extend the model, measure the gain.
 
-Rules (documented in docs/verdict.md):
+Steps (documented in docs/verdict.md):
 
-* nothing to explain when no primary observable of the flight departs from the nominal
-  reconstruction ensemble (``discrepancy.explained``), then ``cause == []``;
-* a hypothesis is *retained* when its fitted model reproduces every discrepant observable and
-  none of the features it moves contradicts the flight; lying outside the foreseen scatter is
-  reported, not a reason to discard;
-* when no single hypothesis is retained, pairs of hypotheses without contradictions that each
-  reproduce part of the discrepancy are simulated jointly, each at its fit to the observables
-  the other leaves unexplained; a pair is retained on the same rule;
-* hypotheses other than the first-mode frequency are simulated on the updated model (the
-  identified first-mode frequency, a post-flight update the data allow);
-* the extended model is the (updated) nominal model plus the retained cause(s) at their fitted values
-  (an ensemble); the gain is measured on the 4 Hz envelope of the estimated rate over the
-  flight (mean absolute log error against the flight, nominal vs extended) and on the
-  fraction of the flight's envelope inside the ensemble's 5-95 % band; and, whatever the
-  cause, on each discrepant observable (log misfit to the flight, nominal vs extended) and on
-  the misfit score over every feature (capped chi-square, as used to rank the candidates), so
-  a cause that acts away from 4 Hz (backlash on the rigid band) shows its gain where it acts.
+* the inference (:mod:`postflight.diagnosis.inference`) weighs the nothing model and every
+  hypothesis on every member's features at every fit-grid value, with an independent reference
+  ensemble for the features' correlation (:func:`reference_ensemble`): evidences, posterior
+  probabilities, credible intervals;
+* the most probable single cause is paired with the next two; each pair is simulated on a 3 x 3
+  grid (:func:`simulate_pairs`) and the inference is run again with the pairs in;
+* the most probable model's posterior-predictive check gives the outcome: ``unexplained`` when the
+  flight is outside what it predicts, ``nothing_to_explain`` when it is the nothing model,
+  ``explained`` otherwise, and then the cause is that model (:func:`decide`);
+* the extended model is the (updated) nominal model plus the cause(s) at their posterior medians
+  (an ensemble); the gain is measured on the 4 Hz envelope (mean absolute log error against the
+  flight, nominal vs extended, and the fraction of the flight inside the 5-95 % band), on each
+  primary observable, and out of sample: every feature scored by the model fitted to the others
+  (nominal, a flexible null with a free excitation scale, extended).
 """
 
 from __future__ import annotations

@@ -487,16 +487,43 @@ def _cause(c):
     if not v.cause:
         return 0.0, f"none named: {v.summary}", "", cmd
     parts = []
+    key = "+".join(sorted(v.cause))
     for h in v.cause:
         d = v.hypotheses.get(h, {})
-        iv = d.get("interval") or [math.nan, math.nan]
-        parts.append(f"{h}: {d.get('parameter')} = {_fmt(d.get('estimate'), 4)} {d.get('unit', '')} "
-                     f"[{_fmt(iv[0], 4)}, {_fmt(iv[1], 4)}]")
-    return float(v.cause == ["aeroelastic_wind"]), "; ".join(parts), "", cmd
+        post = _posterior_interval(v, key, h)
+        if post is not None:
+            med, (lo, hi) = post
+            parts.append(f"{h}: {d.get('parameter')} = {_fmt(med, 4)} {d.get('unit', '')} (80 % credible "
+                         f"{_fmt(lo, 4)}-{_fmt(hi, 4)})")
+        else:
+            iv = d.get("interval") or [math.nan, math.nan]
+            parts.append(f"{h}: {d.get('parameter')} = {_fmt(d.get('estimate'), 4)} {d.get('unit', '')} "
+                         f"[{_fmt(iv[0], 4)}, {_fmt(iv[1], 4)}]")
+    prob = (v.posterior or {}).get(key)
+    text = "; ".join(parts) + (f"; posterior probability {prob:.2f}" if prob is not None else "")
+    return float(v.cause == ["aeroelastic_wind"]), text, "", cmd
+
+
+def _posterior_interval(v, model: str, h: str):
+    """(posterior median, 80 % credible interval) of hypothesis ``h`` under ``model``, or None (older verdict)."""
+    iv = (v.interval or {}).get(model)
+    if iv and "+" in model:
+        iv = iv.get(h)
+    if not iv or "80" not in iv:
+        return None
+    return float(iv["median"]), (float(iv["80"][0]), float(iv["80"][1]))
 
 
 def _wind_fit(c):
     v = _hypothesis_entry(c, "aeroelastic_wind")
+    try:
+        post = _posterior_interval(_verdict(c), "aeroelastic_wind", "aeroelastic_wind")
+    except _Missing:
+        post = None
+    if post is not None:
+        med, (lo, hi) = post
+        return (med, f"{med:.3g} m/s, 80 % credible {_fmt(lo)}-{_fmt(hi)} (posterior median; {v.get('status')})", "",
+                c.target("verdict.json", "verdict", "verdict"))
     iv = v.get("interval") or [math.nan, math.nan]
     est = v.get("estimate")
     if est is None:
@@ -531,7 +558,8 @@ def _discarded(h: str):
                 f"[{_fmt(iv[0], 4)}, {_fmt(iv[1], 4)}], foreseen {d.get('foreseen_scatter')} "
                 f"({'inside' if inside else 'outside'}); "
                 f"{'reproduces' if d.get('reproduces_discrepancy') else 'does not reproduce'} the discrepancy")
-        why = list(d.get("contradictions") or []) + list(d.get("notes") or [])
+        post = [n for n in (d.get("notes") or []) if n.startswith("posterior probability")]
+        why = post + list(d.get("contradictions") or []) + [n for n in (d.get("notes") or []) if n not in post]
         if why:
             text += f"; {why[0]}"
         return (float(d.get("status") == "discarded"), text, "",
