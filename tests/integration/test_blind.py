@@ -141,8 +141,9 @@ def _run_all(tmp_path, full, plant="lumped", cases=None):
         return list(ex.map(_case, jobs))
 
 
-def _check(results):
-    failures = []
+def _check(results, misses_allowed=0):
+    """Every verdict right, or (``misses_allowed``) at most that many wrong and never a cause named on ``none``."""
+    failures, false_cause = [], False
     for name, seed, effects, cause, summary in results:
         if name == "modal_damping_zero":
             ok = cause is not None and set(cause) <= {"modal_damping"}
@@ -150,34 +151,39 @@ def _check(results):
             ok = cause == EXPECTED.get(name, [name])
         if not ok:
             failures.append(f"{name}: seed {seed}, hidden {json.dumps(effects)} -> cause {cause} ({summary})")
-    assert not failures, "blind verdicts wrong:\n" + "\n".join(failures)
+            false_cause |= name == "none"
+    assert not false_cause and len(failures) <= misses_allowed, "blind verdicts wrong:\n" + "\n".join(failures)
 
 
 def test_blind_fast(tmp_path):
-    """Every hidden cause is named (reduced fit grids), nothing is named when nothing is hidden."""
-    _check(_run_all(tmp_path, full=False))
+    """At least 7 of the 8 hidden causes named (reduced fit grids), nothing named when nothing is hidden.
+
+    The calibrated-inference issue's acceptance per seed (>= 7/8, no listed cause on a nothing flight).
+    Measured on the default seed: 7/8, wind + backlash (1.47 m/s, 0.147 deg) named backlash alone
+    (posterior 0.55)."""
+    _check(_run_all(tmp_path, full=False), misses_allowed=1)
 
 
 @pytest.mark.slow
 def test_blind_full(tmp_path):
     """The same with the full-size fit configuration."""
-    _check(_run_all(tmp_path, full=True))
+    _check(_run_all(tmp_path, full=True), misses_allowed=1)
 
 
 _DISTRIBUTED_MISSES = (
-    "measured 2 of 8 on the independent plant (default seed, fast settings, commit 4919425+): delay and none right; "
-    "wind named modal_shape, shape x3.26 and wind + backlash 'unexplained', frequency x1.28 named modal_shape, "
-    "backlash named wind + backlash, zero damping named aeroelastic_wind. The verdict's gates were tuned on "
-    "flights made of its own model; issue 14 (calibrated inference) is measured on this test and on the "
-    "validation campaign")
+    "the gate-based verdict scored 2 of 8 on the independent plant (default seed, fast settings): delay and none "
+    "right; wind named modal_shape, shape x3.26 and wind + backlash 'unexplained', frequency x1.28 named modal_shape, "
+    "backlash named wind + backlash, zero damping named aeroelastic_wind. The inference gets the CI four right "
+    "(test_blind_fast_distributed); all eight are not measured with it yet (a strict xfail: a pass says so)")
 # the CI subset on the independent plant: the demo's cause, the actuator cause, nothing hidden and zero damping
 # (the false positive), with the seeds they have in the full list (half the cost of the eight)
 CI_DISTRIBUTED = ["aeroelastic_wind", "backlash", "none", "modal_damping_zero"]
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=_DISTRIBUTED_MISSES)
 def test_blind_fast_distributed(tmp_path):
-    """Four of the cases on the independent flight plant (postflight.worlds.plant): flights not made of the analysts' model."""
+    """Four of the cases on the independent flight plant (postflight.worlds.plant): flights not made of the analysts' model.
+
+    Measured with the inference (default seed): 4/4 (the gate-based verdict had 1 of these 4, 2 of the 8)."""
     _check(_run_all(tmp_path, full=False, plant="distributed", cases=CI_DISTRIBUTED))
 
 
