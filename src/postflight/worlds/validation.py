@@ -576,7 +576,8 @@ def _reliability_figure(cal: dict) -> str:
             continue
         x = [b["mean_p"] for b in rel]
         y = [b["frequency"] for b in rel]
-        err = [[b["frequency"] - b["wlow"] for b in rel], [b["whigh"] - b["frequency"] for b in rel]]
+        # Wilson bounds at a frequency of 0 or 1 equal it up to rounding: clip the bars at zero length
+        err = [[max(b["frequency"] - b["wlow"], 0.0) for b in rel], [max(b["whigh"] - b["frequency"], 0.0) for b in rel]]
         ax.errorbar(x, y, yerr=err, fmt="o-", capsize=3, label=f"{name} (Brier {c['brier']:.3f}, "
                                                               f"uniform {c['brier_uniform']:.3f})")
     ax.set_xlabel("posterior probability of a model (bin mean)")
