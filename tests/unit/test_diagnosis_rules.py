@@ -101,7 +101,7 @@ def _inference(best, outcome, pair=False):
 ])
 def test_decide_names_the_most_probable_model_only_when_it_explains_the_flight(best, outcome, pair, cause):
     results = {h: _result(h) for h in ("delay", "backlash")}
-    got, variant = decide(None, results, _inference(best, outcome, pair))
+    got, variant = decide(results, _inference(best, outcome, pair))
     assert got == cause
     if cause:
         assert variant.extra_delay == 0.04 if pair else variant.extra_delay == 0.03

@@ -176,16 +176,14 @@ def test_pair_nests_its_singles_and_names_both_causes_of_a_two_cause_flight(a, b
     rng = np.random.default_rng(3)
     ens, corr, ref = _world(rng)
     noise = ens["nothing"].members[0] - _mean("nothing", 0)
-    r1 = inf.infer(ens, _flight(rng, "nothing", 0.0, corr), mission_spec=SPEC, bounds=BOUNDS, reference=ref)
     # a flight with both: delay 0.07 s and backlash 0.45 deg (their means add)
     flight = {k: v + _mean("backlash", 0.45)[i] for i, (k, v) in enumerate(_flight(rng, "delay", 0.07, corr).items())}
-    r1 = inf.infer(ens, flight, mission_spec=SPEC, bounds=BOUNDS, reference=ref)
     ax = (np.linspace(0.005, 0.1, 3), np.linspace(0.02, 0.6, 3))
     theta = np.array([[va, vb] for va in ax[0] for vb in ax[1]])
     mem = np.stack([_mean(a, va) + _mean(b, vb) + noise for va, vb in theta])
     ens[f"{a}+{b}"] = inf.Ensemble(f"{a}+{b}", theta, mem, axes=ax)
     r2 = inf.infer(ens, flight, mission_spec=SPEC, bounds=BOUNDS, reference=ref)
     assert r2.best == f"{a}+{b}" and r2.outcome == "explained"
-    assert r2.models[f"{a}+{b}"].probability > r1.models[r1.best].probability * 0 + 0.5
+    assert r2.models[f"{a}+{b}"].probability > 0.5
     iv = r2.models[f"{a}+{b}"].intervals
     assert iv[a]["95"][0] < 0.07 < iv[a]["95"][1] and iv[b]["95"][0] < 0.45 < iv[b]["95"][1]

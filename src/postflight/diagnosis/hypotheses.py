@@ -361,24 +361,20 @@ def _inside_scatter(ctx, name, value):
     return bool(a <= value <= b), f"{a:g}-{b:g}{suffix}"
 
 
-def _write(ctx, name, result: HypothesisResult, fitted, out_nc, summary_json, feats_all=None):
-    """Write ``hypotheses/{name}.nc`` (envelopes, features, fit grid) and ``hypotheses/{name}.json``."""
+def _write(ctx, name, result: HypothesisResult, fitted, out_nc, summary_json, feats_all):
+    """Write ``hypotheses/{name}.nc`` (envelopes, features, fit grid, every member's features at every
+    simulated value: the verdict's synthetic likelihood) and ``hypotheses/{name}.json``."""
     from ..provenance import write_dataset, write_json
 
     env = envelope_dataset(ctx.flight, {"hypothesis": fitted})
     ft = features_dataset({"hypothesis": summarise(fitted)}, ctx.flight_summary())
     g = result.grid
     unit = result.unit if result.unit != "m/s" else "m s-1"
+    grid_attrs = {"units": unit, "long_name": f"{result.parameter} values simulated"}
     grid = xr.Dataset({f"grid_{o}": (("grid",), g[o], {"units": "1", "long_name": f"ensemble mean log {PRIMARY[o]}"})
-                       for o in PRIMARY},
-                      coords={"grid": ("grid", g["values"], {"units": unit,
-                                                              "long_name": f"{result.parameter} values simulated"})})
-    parts = [env, ft, grid]
-    if feats_all is not None:
-        # every member at every simulated value: the synthetic likelihood of the verdict
-        parts.append(members_dataset([member_matrix(fl) for fl in feats_all], "grid", g["values"],
-                                     {"units": unit, "long_name": f"{result.parameter} values simulated"}))
-    ds = xr.merge(parts)
+                       for o in PRIMARY}, coords={"grid": ("grid", g["values"], grid_attrs)})
+    members = members_dataset([member_matrix(fl) for fl in feats_all], "grid", g["values"], grid_attrs)
+    ds = xr.merge([env, ft, grid, members])
     record = result.to_json()
     ds.attrs["result"] = json.dumps({k: v for k, v in record.items() if k not in ("evidence", "grid", "features")},
                                     sort_keys=True, default=float)

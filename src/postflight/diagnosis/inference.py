@@ -72,10 +72,10 @@ import numpy as np
 from scipy import special, stats
 
 from .catalogue import FEATURES, HYPOTHESES
-from .reconstruct import FREQ_UPDATE_SCATTER, read_members
+from .reconstruct import FREQ_UPDATE_SCATTER, member_matrix, read_members
 
 __all__ = ["LIKELIHOOD_FEATURES", "Ensemble", "ModelPosterior", "Inference", "infer", "load_ensembles",
-           "fault_region", "clean_members", "pair_axes", "pairs_to_test", "model_prior", "PPC_ALPHA"]
+           "fault_region", "clean_members", "likelihood_members", "pair_axes", "pairs_to_test", "model_prior", "PPC_ALPHA"]
 
 log = logging.getLogger(__name__)
 
@@ -242,6 +242,22 @@ def _columns() -> list[int]:
     return [names.index(k) for k in LIKELIHOOD_FEATURES]
 
 
+def likelihood_members(feature_list) -> np.ndarray:
+    """(member, feature) array of an ensemble's features for the likelihood, cleaned (:func:`clean_members`).
+
+    Parameters
+    ----------
+    feature_list : list of dict
+        One :func:`~postflight.diagnosis.features.compute_features` result per member.
+
+    Returns
+    -------
+    ndarray
+        Comparison space, features in :data:`LIKELIHOOD_FEATURES` order.
+    """
+    return clean_members(member_matrix(feature_list)[:, _columns()])
+
+
 def clean_members(x: np.ndarray) -> np.ndarray:
     """Diverged members held at +-DIVERGED_LOG on log features; NaN and infinities become missing.
 
@@ -272,14 +288,11 @@ def load_ensembles(reconstruction_nc, hypothesis_ncs: dict, updated: bool) -> di
     updated : bool
         The identified frequency updated the model: ``nothing`` is the ``updated`` ensemble.
     """
-    import xarray as xr
-
     cols = _columns()
     out = {}
     for name, path in hypothesis_ncs.items():
-        arr = read_members(path, "grid")[:, :, cols]
-        with xr.open_dataset(path) as ds:
-            theta = ds["grid"].values.astype(float)
+        theta, arr = read_members(path, "grid")
+        theta, arr = theta.astype(float), arr[:, :, cols]
         order = np.argsort(theta)
         out[name] = Ensemble(name, theta[order], clean_members(arr[order]))
     # the nothing model from the same members as the grids (members 0 .. n-1 draw the same nuisances,
@@ -320,8 +333,12 @@ def fault_region(mission_spec: dict, name: str, lo: float, hi: float) -> tuple[f
     return [(a, c) for a, c in parts if c > a]
 
 
-def _moments(ens: Ensemble, pooled_var: np.ndarray | None = None):
-    """Per-theta mean, shrunk variance and member counts, and the grid-pooled variance."""
+def _moments(ens: Ensemble, prior_var: np.ndarray | None = None):
+    """Per-theta mean, shrunk variance and member counts, and the variance shrunk towards.
+
+    The variances are shrunk towards ``prior_var`` (the reference's), where it is finite, else
+    towards the ensemble's own variance pooled over its rows.
+    """
     x = ens.members
     cnt = np.sum(np.isfinite(x), axis=1).astype(float)  # (K, p)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -330,8 +347,8 @@ def _moments(ens: Ensemble, pooled_var: np.ndarray | None = None):
         ss = np.nansum(dev**2, axis=1)
         dof = np.maximum(cnt - 1, 0)
         v = np.where(dof > 0, ss / np.maximum(dof, 1), np.nan)
-        if pooled_var is None:
-            pooled_var = np.nansum(ss, axis=0) / np.maximum(np.sum(dof, axis=0), 1)
+        own = np.nansum(ss, axis=0) / np.maximum(np.sum(dof, axis=0), 1)
+        pooled_var = own if prior_var is None else np.where(np.isfinite(prior_var), prior_var, own)
         vs = (np.nan_to_num(dof * np.nan_to_num(v)) + PRIOR_DOF * pooled_var) / (dof + PRIOR_DOF)
     # a feature every member holds at the same value (a floored quiet level) has no spread of its own:
     # the floor carries its uncertainty, and the log of a zero variance must not enter the interpolation
@@ -465,9 +482,7 @@ def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_
     corr, ref_var, dof = _reference_stats(reference if reference is not None else ensembles["nothing"])
     moments = {}
     for name, ens in ensembles.items():
-        own = _moments(ens)[3]
-        prior_var = np.where(np.isfinite(ref_var), ref_var, own)
-        moments[name] = _moments(ens, prior_var)
+        moments[name] = _moments(ens, ref_var)
     mean_nothing = moments["nothing"][0][0]
     mask = np.isfinite(y) & np.isfinite(mean_nothing)
     for name, (m, *_r) in moments.items():

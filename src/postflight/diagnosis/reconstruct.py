@@ -431,8 +431,12 @@ def members_dataset(matrices: dict, dim: str, coord=None, coord_attrs=None) -> x
                                     "member": ("member", np.arange(n), {"units": "1", "long_name": "ensemble member"})})
 
 
-def read_members(path, dim: str, label=None) -> np.ndarray:
-    """(row, member, feature) or, with ``label``, (member, feature) array written by :func:`members_dataset`."""
+def read_members(path, dim: str, label=None):
+    """Every member's features written by :func:`members_dataset`.
+
+    Without ``label``: ``(coordinate values of dim, (row, member, feature) array)``; with it, the
+    (member, feature) array of that row.
+    """
     from ..errors import ConfigError
 
     with xr.open_dataset(path) as ds:
@@ -443,7 +447,7 @@ def read_members(path, dim: str, label=None) -> np.ndarray:
                               "rerun the stage that wrote the file)")
         arr = np.stack([ds[n].transpose(dim, "member").values.astype(float) for n in names], axis=-1)
         if label is None:
-            return arr
+            return ds[dim].values, arr
         labels = [str(v) for v in ds[dim].values]
         if label not in labels:
             raise ConfigError(f"{path}: no {dim} {label!r} (expected one of {', '.join(labels)})")

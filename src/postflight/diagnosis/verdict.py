@@ -29,9 +29,9 @@ import xarray as xr
 
 from .catalogue import FEATURES, HYPOTHESES, PRIMARY
 from .hypotheses import compare, variant_for
-from .inference import (LIKELIHOOD_FEATURES, Ensemble, Inference, clean_members, hypothesis_files, infer,
-                        load_ensembles, pair_axes, pairs_to_test)
-from .reconstruct import (AnalysisContext, Variant, discrepancy, envelope_dataset, member_envelopes, member_matrix,
+from .inference import (Ensemble, Inference, hypothesis_files, infer, likelihood_members, load_ensembles,
+                        pair_axes, pairs_to_test)
+from .reconstruct import (AnalysisContext, Variant, discrepancy, envelope_dataset, member_envelopes,
                           read_envelopes, read_summary, summarise)
 from .results import HypothesisResult, Verdict, read_hypothesis
 
@@ -125,7 +125,7 @@ def observable_gain(ctx: AnalysisContext, flight: dict, nominal: dict, extended:
     return {"observables": obs, "misfit_score_nominal": float(score_nom), "misfit_score_extended": float(score_ext)}
 
 
-def decide(ctx: AnalysisContext, results: dict, inference: Inference):
+def decide(results: dict, inference: Inference):
     """Cause, statuses and extended-model variant from the inference (docs/verdict.md).
 
     The cause is the most probable model when the outcome is ``explained`` (``[]`` otherwise); its
@@ -135,7 +135,6 @@ def decide(ctx: AnalysisContext, results: dict, inference: Inference):
 
     Parameters
     ----------
-    ctx : AnalysisContext
     results : dict
         ``{name: HypothesisResult}``; status and notes are updated.
     inference : Inference
@@ -185,8 +184,7 @@ def reference_ensemble(ctx: AnalysisContext, n_members: int) -> Ensemble:
     """
     base = "updated" if ctx.updated else "fem"
     feats = ctx.run([Variant()], n_members, base=base, first_member=REFERENCE_FIRST_MEMBER)[0]
-    cols = [list(FEATURES).index(k) for k in LIKELIHOOD_FEATURES]
-    return Ensemble("reference", np.zeros(1), clean_members(member_matrix(feats)[:, cols][None]))
+    return Ensemble("reference", np.zeros(1), likelihood_members(feats)[None])
 
 
 def simulate_pairs(ctx: AnalysisContext, inference: Inference, ensembles: dict, n_members: int) -> list[dict]:
@@ -209,7 +207,6 @@ def simulate_pairs(ctx: AnalysisContext, inference: Inference, ensembles: dict, 
     list of dict
         The ``joint`` records of ``verdict.json`` (the grid simulated).
     """
-    cols = [list(FEATURES).index(k) for k in LIKELIHOOD_FEATURES]
     joint = []
     for a, b in pairs_to_test(inference):
         ax_a, ax_b = pair_axes(inference, a, b)
@@ -217,8 +214,8 @@ def simulate_pairs(ctx: AnalysisContext, inference: Inference, ensembles: dict, 
         base = "fem" if "fem" in (HYPOTHESES[a].model_base, HYPOTHESES[b].model_base) else "updated"
         feats = ctx.run(variants, n_members, base=base)
         theta = np.array([[va, vb] for va in ax_a for vb in ax_b])
-        members = np.stack([member_matrix(f)[:, cols] for f in feats])
-        ensembles[f"{a}+{b}"] = Ensemble(f"{a}+{b}", theta, clean_members(members), axes=(ax_a, ax_b))
+        members = np.stack([likelihood_members(f) for f in feats])
+        ensembles[f"{a}+{b}"] = Ensemble(f"{a}+{b}", theta, members, axes=(ax_a, ax_b))
         joint.append({"hypotheses": [a, b], "base": base, "members": n_members,
                       "grid": {a: ax_a.tolist(), b: ax_b.tolist()}, "simulations": len(variants) * n_members})
     return joint
@@ -307,7 +304,7 @@ def run_verdict(ctx: AnalysisContext, hypothesis_paths, reconstruction, out_json
             e.update({"probability": m.probability, "log_evidence": m.log_evidence, "median": m.median,
                       "interval": m.intervals, "status": "retained" if inf.best == m.name and
                       inf.outcome == "explained" else "discarded"})
-    cause, ext_variant = decide(ctx, results, inf)
+    cause, ext_variant = decide(results, inf)
     explained = inf.outcome == "nothing_to_explain"
     run_variant = ext_variant if ext_variant is not None else Variant()
     ext_base = HYPOTHESES[cause[0]].model_base if len(cause) == 1 else "updated"

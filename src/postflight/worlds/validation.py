@@ -469,15 +469,14 @@ def calibration(rows: list[dict]) -> dict:
             sel = (p >= lo) & ((p < hi) if hi < 1 else (p <= hi))
             n = int(sel.sum())
             k = int(o[sel].sum())
-            wl, wh = wilson_interval(k, n) if n else (math.nan, math.nan)
+            f = _proportion(k, n)
             rel.append({"low": float(lo), "high": float(hi), "n": n, "mean_p": float(p[sel].mean()) if n else math.nan,
-                        "frequency": k / n if n else math.nan, "wlow": wl, "whigh": wh})
+                        "frequency": f["rate"], "wlow": f["low"], "whigh": f["high"]})
     cov = [r[f"covered80_{c}"] for r in rows for c in CAUSES if r.get(f"covered80_{c}") is not None]
-    k, n = int(sum(bool(x) for x in cov)), len(cov)
-    lo, hi = wilson_interval(k, n) if n else (math.nan, math.nan)
+    k = int(sum(bool(x) for x in cov))
     return {"n_cases": len(brier), "brier": float(np.mean(brier)) if brier else math.nan,
             "brier_uniform": float(np.mean(brier_u)) if brier_u else math.nan, "reliability": rel,
-            "coverage80": {"n": n, "covered": k, "rate": k / n if n else math.nan, "low": lo, "high": hi}}
+            "coverage80": {"covered": k, **_proportion(k, len(cov))}}
 
 
 # ------------------------------------------------------------------------------------------ statistics
@@ -509,11 +508,15 @@ def wilson_interval(k: int, n: int, *, z: float = Z95) -> tuple[float, float]:
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
-def _rate(rows) -> dict:
-    n = len(rows)
-    k = sum(1 for r in rows if r["correct"])
+def _proportion(k: int, n: int) -> dict:
+    """``{n, rate, low, high}``: the proportion k/n with its Wilson 95 % interval (NaN for n = 0)."""
     lo, hi = wilson_interval(k, n)
-    return {"n": n, "correct": k, "rate": k / n if n else math.nan, "low": lo, "high": hi}
+    return {"n": n, "rate": k / n if n else math.nan, "low": lo, "high": hi}
+
+
+def _rate(rows) -> dict:
+    k = sum(1 for r in rows if r["correct"])
+    return {"correct": k, **_proportion(k, len(rows))}
 
 
 def summarise(rows: list[dict]) -> dict:
@@ -557,8 +560,7 @@ def _listed_on_no_cause(rows: list[dict]) -> dict:
     for p in sorted({r["plant"] for r in rows}):
         sel = [r for r in rows if r["plant"] == p and r["expected"] == "no listed cause"]
         k = sum(1 for r in sel if json.loads(r["cause"] or "[]"))
-        lo, hi = wilson_interval(k, len(sel)) if sel else (math.nan, math.nan)
-        out[p] = {"n": len(sel), "listed": k, "rate": k / len(sel) if sel else math.nan, "low": lo, "high": hi}
+        out[p] = {"listed": k, **_proportion(k, len(sel))}
     return out
 
 
