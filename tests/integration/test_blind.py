@@ -158,7 +158,7 @@ def _check(results, misses_allowed=0):
 def test_blind_fast(tmp_path):
     """At least 7 of the 8 hidden causes named (reduced fit grids), nothing named when nothing is hidden.
 
-    The calibrated-inference issue's acceptance per seed (>= 7/8, no listed cause on a nothing flight).
+    The verdict's acceptance per seed (>= 7/8, no listed cause on a nothing flight).
     Measured on the default seed: 7/8, wind + backlash (1.47 m/s, 0.147 deg) named backlash alone
     (posterior 0.55)."""
     _check(_run_all(tmp_path, full=False), misses_allowed=1)

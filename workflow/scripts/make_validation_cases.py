@@ -84,8 +84,8 @@ HANDED = ["resources/soundings/20110522_OUN_12Z.txt", "resources/soundings/jan20
 FLOWN_PAIRS = ["backlash", "modal_frequency", "delay"]
 FLOWN_BASE = {"oun20110522": "resources/soundings/20110522_OUN_12Z.txt",
               "oun20130120": "resources/soundings/jan20_sounding.txt"}
-# model errors (the scenario keys): ranges drawn uniformly; excitation_scale and meso_slope are the issue's
-# ranges, the others assumptions of plausible pre-flight model errors (a few per cent, tens of per cent)
+# model errors (the scenario keys): ranges drawn uniformly; excitation_scale and meso_slope are the project's
+# stated ranges (docs/validation.md), the others assumptions of plausible pre-flight model errors (a few per cent, tens of per cent)
 MODEL_ERRORS = {"excitation_scale": (0.3, 3.0, "log"), "meso_slope": (-3.4, -2.6, "lin"),
                 "cnaphi_scale": (0.8, 1.25, "log"), "estimator_gain": (0.98, 1.02, "lin"),
                 "frequency_drift": (0.95, 1.05, "lin")}
