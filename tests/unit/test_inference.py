@@ -187,3 +187,41 @@ def test_pair_nests_its_singles_and_names_both_causes_of_a_two_cause_flight(a, b
     assert r2.models[f"{a}+{b}"].probability > 0.5
     iv = r2.models[f"{a}+{b}"].intervals
     assert iv[a]["95"][0] < 0.07 < iv[a]["95"][1] and iv[b]["95"][0] < 0.45 < iv[b]["95"][1]
+
+
+def test_inference_inputs_round_trip_through_verdict_nc(tmp_path):
+    """verdict.nc keeps what the verdict simulated for the inference: the inference reruns alone, to the bit."""
+    rng = np.random.default_rng(5)
+    ens, corr, ref = _world(rng)
+    ax = (np.array([0.005, 0.05, 0.1]), np.array([0.02, 0.3, 0.6]))
+    theta = np.array([[a, b] for a in ax[0] for b in ax[1]])
+    pair = np.stack([_mean("delay", a) + _mean("backlash", b) + ens["nothing"].members[0] for a, b in theta])
+    ens["backlash+delay"] = inf.Ensemble("backlash+delay", theta, pair, axes=ax)
+    flight = _flight(rng, "delay", 0.06, corr)
+    path = tmp_path / "verdict.nc"
+    inf.inference_inputs_dataset(flight, ref, ens, 1.03).to_netcdf(path)
+    fl2, ref2, pairs2, r_id = inf.read_inference_inputs(path)
+    assert r_id == 1.03 and list(pairs2) == ["backlash+delay"]
+    np.testing.assert_array_equal(pairs2["backlash+delay"].axes[0], ax[0])
+    np.testing.assert_array_equal(pairs2["backlash+delay"].axes[1], ax[1])
+    kw = dict(mission_spec=SPEC, bounds=BOUNDS, r_id=1.03)
+    a = inf.infer(ens, flight, reference=ref, **kw)
+    b = inf.infer({**{k: v for k, v in ens.items() if "+" not in k}, **pairs2}, fl2, reference=ref2, **kw)
+    assert {k: m.probability for k, m in a.models.items()} == {k: m.probability for k, m in b.models.items()}
+
+
+def test_model_error_widens_the_posterior_and_names_unknown_features():
+    """A model-error variance flattens an overconfident posterior; a feature the likelihood lacks is a config error."""
+    from postflight.errors import ConfigError
+
+    rng = np.random.default_rng(11)
+    ens, corr, ref = _world(rng)
+    flight = _flight(rng, "delay", 0.07, corr)
+    kw = dict(mission_spec=SPEC, bounds=BOUNDS, r_id=1.0, reference=ref)
+    sharp = inf.infer(ens, flight, **kw)
+    wide = inf.infer(ens, flight, model_error={k: 1.0 if FEATURES[k].log else 10.0 for k in FEATS}, **kw)
+    w = lambda m: np.subtract(*m.intervals["80"][::-1])  # noqa: E731
+    assert w(wide.models["delay"]) > w(sharp.models["delay"])
+    assert wide.ppc["joint"] > sharp.ppc["joint"]
+    with pytest.raises(ConfigError, match="verdict.model_error: unknown feature.*f1_ratio"):
+        inf.infer(ens, flight, model_error={"f1_ratio": 0.1}, **kw)

@@ -64,3 +64,7 @@ properties:
       reproduce_tolerance: {type: number, description: Log-amplitude tolerance for reproducing the discrepancy.}
       explained_tolerance: {type: number, description: Log-amplitude ratio below which there is nothing to explain.}
       reference_members: {type: integer, minimum: 3, default: 32, description: "Independent members of the nothing model simulated by the verdict for the likelihood's feature correlation and variance prior (docs/verdict.md)."}
+      model_error:
+        type: object
+        description: "Per-feature model-error standard deviation (comparison units: log for levels) added to every model's likelihood variance: the flight's spread about the true model that no ensemble holds. Estimated on the tuning campaign (`python -m postflight.stages.calibrate`, docs/verdict.md); absent: none."
+        additionalProperties: {type: number, minimum: 0}

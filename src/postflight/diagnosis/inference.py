@@ -75,7 +75,8 @@ from .catalogue import FEATURES, HYPOTHESES
 from .reconstruct import FREQ_UPDATE_SCATTER, member_matrix, read_members
 
 __all__ = ["LIKELIHOOD_FEATURES", "Ensemble", "ModelPosterior", "Inference", "infer", "load_ensembles",
-           "fault_region", "clean_members", "likelihood_members", "pair_axes", "pairs_to_test", "model_prior", "PPC_ALPHA"]
+           "fault_region", "clean_members", "likelihood_members", "pair_axes", "pairs_to_test", "model_prior", "PPC_ALPHA",
+           "added_variance", "inference_inputs_dataset", "read_inference_inputs"]
 
 log = logging.getLogger(__name__)
 
@@ -399,33 +400,66 @@ def _excitation_cov(idx, exc_sd=None) -> np.ndarray:
     return (EXCITATION_LOG_SD if exc_sd is None else exc_sd) ** 2 * np.outer(u, u)
 
 
-def _covariances(sd, corr, n, idx, exc_sd=None) -> np.ndarray:
+@dataclass(frozen=True)
+class _Noise:
+    """What every model's covariance shares: the residual correlation and the per-feature added variance."""
+
+    corr: np.ndarray  # (p, p) residual correlation (reference ensemble, shrunk)
+    fvar: np.ndarray  # (p,) floor squared plus model-error variance (comparison units squared)
+
+
+def added_variance(model_error: dict | None = None) -> np.ndarray:
+    """Per-feature variance added to every model's: the catalogue floor squared plus the model-error variance.
+
+    Parameters
+    ----------
+    model_error : dict or None
+        ``{feature: standard deviation}`` in comparison units (config ``verdict.model_error``):
+        the spread of the flight about the true model's prediction that no ensemble holds (the
+        analysis model's form error against the flight), estimated on the tuning campaign
+        (:mod:`postflight.stages.calibrate`); features not listed add nothing.
+
+    Returns
+    -------
+    ndarray
+        (p,) in :data:`LIKELIHOOD_FEATURES` order.
+    """
+    me = model_error or {}
+    unknown = sorted(set(me) - set(LIKELIHOOD_FEATURES))
+    if unknown:
+        from ..errors import ConfigError
+
+        raise ConfigError(f"verdict.model_error: unknown feature(s) {', '.join(unknown)}; expected some of "
+                          f"{', '.join(LIKELIHOOD_FEATURES)}")
+    return np.array([FEATURES[k].floor ** 2 + float(me.get(k, 0.0)) ** 2 for k in LIKELIHOOD_FEATURES])
+
+
+def _covariances(sd, noise: _Noise, n, idx, exc_sd=None) -> np.ndarray:
     """Predictive covariance of the features ``idx`` for each row (batched)."""
-    floors = np.array([FEATURES[k].floor for k in LIKELIHOOD_FEATURES])
     s = sd[:, idx]
     infl = (1 + 1 / np.maximum(np.asarray(n, float), 1))[:, None, None]
-    return (infl * corr[np.ix_(idx, idx)][None] * s[:, :, None] * s[:, None, :] + np.diag(floors[idx] ** 2)[None]
-            + _excitation_cov(idx, exc_sd)[None])
+    return (infl * noise.corr[np.ix_(idx, idx)][None] * s[:, :, None] * s[:, None, :]
+            + np.diag(noise.fvar[idx])[None] + _excitation_cov(idx, exc_sd)[None])
 
 
-def _conditional_logpdf(y, mu, sd, corr, n, mask, exc_sd=None) -> np.ndarray:
+def _conditional_logpdf(y, mu, sd, noise, n, mask, exc_sd=None) -> np.ndarray:
     """Log density of each feature given the others, per row: (rows, features in ``mask``).
 
     With the precision ``P = C^-1`` and residual ``r = y - mu``: ``y_j | y_-j`` is Gaussian with
     variance ``1 / P_jj`` and its mean is off ``y_j`` by ``(P r)_j / P_jj``.
     """
     idx = np.flatnonzero(mask)
-    prec = np.linalg.inv(_covariances(sd, corr, n, idx, exc_sd))
+    prec = np.linalg.inv(_covariances(sd, noise, n, idx, exc_sd))
     r = y[idx][None, :] - mu[:, idx]
     pr = np.einsum("kij,kj->ki", prec, r)
     pjj = np.diagonal(prec, axis1=1, axis2=2)
     return -0.5 * math.log(2 * math.pi) + 0.5 * np.log(pjj) - 0.5 * pr**2 / pjj
 
 
-def _gauss_loglik(y, mu, sd, corr, n, mask, exc_sd=None):
+def _gauss_loglik(y, mu, sd, noise, n, mask, exc_sd=None):
     """Gaussian log density of ``y`` for each row of ``mu``/``sd`` (batched), and the Mahalanobis distances squared."""
     idx = np.flatnonzero(mask)
-    c = _covariances(sd, corr, n, idx, exc_sd)
+    c = _covariances(sd, noise, n, idx, exc_sd)
     r = y[idx][None, :] - mu[:, idx]
     cf = np.linalg.cholesky(c)
     w = np.linalg.solve(cf, r[:, :, None])[:, :, 0]
@@ -454,7 +488,7 @@ def _quantiles(theta, dens, qs):
 
 
 def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_id=None,
-          reference: Ensemble | None = None) -> Inference:
+          reference: Ensemble | None = None, model_error: dict | None = None) -> Inference:
     """Posterior over the models, credible intervals, posterior-predictive check and outcome.
 
     Parameters
@@ -472,6 +506,8 @@ def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_
     reference : Ensemble or None
         The nothing model with members independent of the others' (residual correlation and the
         prior of every ensemble's variance, :func:`_reference_stats`); None: the nothing ensemble.
+    model_error : dict or None
+        Per-feature model-error standard deviations (:func:`added_variance`; config ``verdict.model_error``).
 
     Returns
     -------
@@ -480,6 +516,7 @@ def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_
     y = np.array([flight.get(k, np.nan) for k in LIKELIHOOD_FEATURES], float)
     y = clean_members(y)
     corr, ref_var, dof = _reference_stats(reference if reference is not None else ensembles["nothing"])
+    noise = _Noise(corr, added_variance(model_error))
     moments = {}
     for name, ens in ensembles.items():
         moments[name] = _moments(ens, ref_var)
@@ -500,13 +537,13 @@ def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_
         if name == "nothing":
             th = np.zeros(1)
             mu, sd, n = m, np.sqrt(vs), np.nanmin(cnt, axis=1)
-            ll, d2 = _gauss_loglik(y, mu, sd, corr, n, mask)
+            ll, d2 = _gauss_loglik(y, mu, sd, noise, n, mask)
             ll = ll + _freq_term(name, th, r_id, scatter_rel)
             models[name] = ModelPosterior(name, float(ll[0]), features=feats)
             pred[name] = (th, np.ones(1), mu, sd, n, d2)
             continue
         if ens.axes is not None:
-            models[name], pred[name] = _pair_model(name, ens, moments[name], y, corr, mask, mission_spec, bounds,
+            models[name], pred[name] = _pair_model(name, ens, moments[name], y, noise, mask, mission_spec, bounds,
                                                    r_id, scatter_rel, feats)
             continue
         lo, hi = bounds[name]
@@ -526,7 +563,7 @@ def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_
         mu = _interp_rows(ens.theta, m, th)
         sd = np.exp(_interp_rows(ens.theta, 0.5 * np.log(vs), th))
         n = np.interp(th, ens.theta, np.nanmin(cnt, axis=1))
-        ll, d2 = _gauss_loglik(y, mu, sd, corr, n, mask)
+        ll, d2 = _gauss_loglik(y, mu, sd, noise, n, mask)
         ll = ll + _freq_term(name, th, r_id, scatter_rel)
         # evidence: mean likelihood over the uniform prior (trapezoid on the fine grid, per region)
         dth = np.gradient(th) if len(th) > 1 else np.ones(1)
@@ -545,7 +582,7 @@ def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_
     for k, p in zip(models, post):
         models[k].probability = float(p)
     best = max(models, key=lambda k: models[k].probability)
-    ppc = _ppc(y, pred[best], corr, mask)
+    ppc = _ppc(y, pred[best], noise, mask)
     if ppc["joint"] < PPC_ALPHA:
         outcome = "unexplained"
     elif best == "nothing":
@@ -554,21 +591,21 @@ def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_
         outcome = "explained"
     notes.append(f"residual correlation from {dof + 1} independent reference members")
     extended = best if outcome == "explained" else "nothing"
-    oos = _out_of_sample(y, pred, corr, mask, extended)
+    oos = _out_of_sample(y, pred, noise, mask, extended)
     return Inference(models=models, best=best, outcome=outcome, ppc=ppc, features=feats, r_id=r_id, notes=notes,
                      out_of_sample=oos)
 
 
-def _loo(y, pred, corr, mask, exc_sd=None) -> np.ndarray:
+def _loo(y, pred, noise, mask, exc_sd=None) -> np.ndarray:
     """Leave-one-feature-out log predictive density of each feature under one model (posterior refitted without it)."""
     th, w, mu, sd, n, _ = pred
-    lc = _conditional_logpdf(y, mu, sd, corr, n, mask, exc_sd)
+    lc = _conditional_logpdf(y, mu, sd, noise, n, mask, exc_sd)
     lw = np.log(np.maximum(w, 1e-300))[:, None]
     # p(y_j | y_-j) = 1 / sum_i w_i / p(y_j | y_-j, theta_i), with w the full posterior weights
     return -special.logsumexp(lw - lc, axis=0)
 
 
-def _out_of_sample(y, pred, corr, mask, extended) -> dict:
+def _out_of_sample(y, pred, noise, mask, extended) -> dict:
     """Proper out-of-sample score of the nominal model, a flexible null and the extended model.
 
     Each feature is scored by its log predictive density under the model fitted to the *other*
@@ -578,9 +615,9 @@ def _out_of_sample(y, pred, corr, mask, extended) -> dict:
     cause, and a cause must beat it to be more than a louder excitation.
     """
     feats = [k for k, ok in zip(LIKELIHOOD_FEATURES, mask) if ok]
-    nom = _loo(y, pred["nothing"], corr, mask)
-    flex = _loo(y, pred["nothing"], corr, mask, FLEXIBLE_EXCITATION_LOG_SD)
-    ext = _loo(y, pred[extended], corr, mask)
+    nom = _loo(y, pred["nothing"], noise, mask)
+    flex = _loo(y, pred["nothing"], noise, mask, FLEXIBLE_EXCITATION_LOG_SD)
+    ext = _loo(y, pred[extended], noise, mask)
     out = {"score": "sum over features of the leave-one-feature-out log predictive density (nats; higher is better)",
            "extended_model": extended, "nominal": float(nom.sum()), "flexible_null": float(flex.sum()),
            "extended": float(ext.sum()), "per_feature": {k: {"nominal": float(a), "flexible_null": float(b),
@@ -660,7 +697,7 @@ def pairs_to_test(inference: "Inference") -> list[tuple[str, str]]:
     return [tuple(sorted((singles[0], o))) for o in singles[1:]]
 
 
-def _pair_model(name, ens, mom, y, corr, mask, mission_spec, bounds, r_id, scatter_rel, feats):
+def _pair_model(name, ens, mom, y, noise, mask, mission_spec, bounds, r_id, scatter_rel, feats):
     """Evidence and posterior of a pair on its product grid (bilinear interpolation onto PAIR_FINE^2 points)."""
     a, b = name.split("+")
     ax_a, ax_b = ens.axes
@@ -678,7 +715,7 @@ def _pair_model(name, ens, mom, y, corr, mask, mission_spec, bounds, r_id, scatt
     mu = bilinear(m)
     sd = np.exp(bilinear(0.5 * np.log(vs)))
     n = np.full(len(mu), float(np.nanmin(cnt)))
-    ll, d2 = _gauss_loglik(y, mu, sd, corr, n, mask)
+    ll, d2 = _gauss_loglik(y, mu, sd, noise, n, mask)
     ta, tb = np.meshgrid(fa, fb, indexing="ij")
     ta, tb = ta.ravel(), tb.ravel()
     if "modal_frequency" in (a, b):
@@ -703,15 +740,14 @@ def _pair_model(name, ens, mom, y, corr, mask, mission_spec, bounds, r_id, scatt
     return mp, (ta, w, mu, sd, n, d2)
 
 
-def _ppc(y, pred, corr, mask) -> dict:
+def _ppc(y, pred, noise: _Noise, mask) -> dict:
     """Posterior-predictive tail probabilities of the flight's features under one model."""
     th, w, mu, sd, n, d2 = pred
-    floors = np.array([FEATURES[k].floor for k in LIKELIHOOD_FEATURES])
     out = {}
     for j, k in enumerate(LIKELIHOOD_FEATURES):
         if not mask[j]:
             continue
-        s = np.sqrt((1 + 1 / np.maximum(n, 1)) * sd[:, j] ** 2 + floors[j] ** 2
+        s = np.sqrt((1 + 1 / np.maximum(n, 1)) * sd[:, j] ** 2 + noise.fvar[j]
                     + (EXCITATION_LOG_SD**2 if k in EXCITATION_FEATURES else 0.0))
         cdf = float(np.sum(w * stats.norm.cdf((y[j] - mu[:, j]) / s)))
         out[k] = float(2 * min(cdf, 1 - cdf))
@@ -734,3 +770,96 @@ def hypothesis_files(hypothesis_jsons) -> dict:
     dict of str to Path
     """
     return {Path(p).stem: Path(p).with_suffix(".nc") for p in hypothesis_jsons}
+
+
+def inference_inputs_dataset(flight: dict, reference: Ensemble, ensembles: dict, r_id) -> "xr.Dataset":
+    """What the verdict simulated for the inference beyond the hypothesis files, as variables of ``verdict.nc``.
+
+    With ``reconstruction.nc`` and ``hypotheses/*.nc`` this is every input of :func:`infer`: the
+    inference then reruns alone (:func:`read_inference_inputs`), e.g. to measure a change of its
+    settings on a campaign without simulating again.
+
+    Parameters
+    ----------
+    flight : dict
+        The flight's features (comparison space).
+    reference : Ensemble
+        The independent reference ensemble.
+    ensembles : dict
+        The ensembles of the inference; the pairs (``"a+b"``) are written.
+    r_id : float or None
+        Identified first-mode frequency / FEM.
+
+    Returns
+    -------
+    xarray.Dataset
+    """
+    import xarray as xr
+
+    feat = list(LIKELIHOOD_FEATURES)
+    one = {"units": "1"}
+    ds = xr.Dataset(
+        {"flight_features": (("likelihood_feature",), np.array([flight.get(k, np.nan) for k in feat], float),
+                             {**one, "long_name": "flight's features in comparison space (log of levels)"}),
+         "reference_members": (("reference_member", "likelihood_feature"), reference.members[0],
+                               {**one, "long_name": "independent reference ensemble of the nothing model, "
+                                                    "features in comparison space"}),
+         "identified_f1_ratio": ((), np.nan if r_id is None else float(r_id),
+                                 {**one, "long_name": "identified first-mode frequency over the FEM's (NaN: not "
+                                                      "identified)"})},
+        coords={"likelihood_feature": ("likelihood_feature", feat, {**one, "long_name": "feature of the likelihood"}),
+                "reference_member": ("reference_member", np.arange(reference.members.shape[1]),
+                                     {**one, "long_name": "reference ensemble member"})})
+    pairs = [k for k in ensembles if "+" in k]
+    if pairs:
+        mem = np.stack([ensembles[k].members for k in pairs])  # (pair, row, member, feature)
+        th = np.stack([ensembles[k].theta for k in pairs])  # (pair, row, 2)
+        ds["pair_members"] = (("pair", "pair_row", "pair_member", "likelihood_feature"), mem,
+                              {**one, "long_name": "pair ensembles' features in comparison space"})
+        ds["pair_theta"] = (("pair", "pair_row", "pair_parameter"), th,
+                            {**one, "long_name": "pair grid parameter values (each hypothesis's own unit, "
+                                                 "docs/hypotheses.md); row (i, j) in C order",
+                             "levels": int(len(ensembles[pairs[0]].axes[0]))})
+        ds = ds.assign_coords(pair=("pair", pairs, {**one, "long_name": "pair of hypotheses"}))
+    return ds
+
+
+def read_inference_inputs(verdict_nc) -> tuple[dict, Ensemble, dict, float | None]:
+    """The flight's features, the reference ensemble, the pair ensembles and ``r_id`` from ``verdict.nc``.
+
+    Parameters
+    ----------
+    verdict_nc : path
+        A ``verdict.nc`` written by :func:`postflight.diagnosis.verdict.run_verdict`.
+
+    Returns
+    -------
+    flight : dict
+    reference : Ensemble
+    pairs : dict
+        ``{"a+b": Ensemble}``.
+    r_id : float or None
+    """
+    import xarray as xr
+
+    from ..errors import ConfigError
+
+    with xr.open_dataset(verdict_nc) as ds:
+        if "reference_members" not in ds:
+            raise ConfigError(f"{verdict_nc}: no reference_members: written before the verdict kept the "
+                              "inference's inputs; run the verdict again")
+        feat = [str(k) for k in ds.likelihood_feature.values]
+        if feat != list(LIKELIHOOD_FEATURES):
+            raise ConfigError(f"{verdict_nc}: likelihood features {feat} differ from this version's "
+                              f"{list(LIKELIHOOD_FEATURES)}; run the verdict again")
+        flight = dict(zip(feat, ds.flight_features.values.astype(float)))
+        reference = Ensemble("reference", np.zeros(1), ds.reference_members.values[None].astype(float))
+        r = float(ds.identified_f1_ratio.values)
+        pairs = {}
+        if "pair_members" in ds:
+            nl = int(ds.pair_theta.attrs["levels"])
+            for i, k in enumerate(str(v) for v in ds.pair.values):
+                th = ds.pair_theta.values[i].astype(float)
+                pairs[k] = Ensemble(k, th, ds.pair_members.values[i].astype(float),
+                                    axes=(th[::nl, 0].copy(), th[:nl, 1].copy()))
+    return flight, reference, pairs, (r if np.isfinite(r) else None)

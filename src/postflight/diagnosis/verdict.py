@@ -29,8 +29,8 @@ import xarray as xr
 
 from .catalogue import FEATURES, HYPOTHESES, PRIMARY
 from .hypotheses import compare, variant_for
-from .inference import (Ensemble, Inference, hypothesis_files, infer, likelihood_members, load_ensembles,
-                        pair_axes, pairs_to_test)
+from .inference import (Ensemble, Inference, hypothesis_files, infer, inference_inputs_dataset, likelihood_members,
+                        load_ensembles, pair_axes, pairs_to_test)
 from .reconstruct import (AnalysisContext, Variant, discrepancy, envelope_dataset, member_envelopes,
                           read_envelopes, read_summary, summarise)
 from .results import HypothesisResult, Verdict, read_hypothesis
@@ -295,10 +295,13 @@ def run_verdict(ctx: AnalysisContext, hypothesis_paths, reconstruction, out_json
     r_id = float(ctx.f1_ratio_identified) if ctx.updated else None
     reference = reference_ensemble(ctx, int(ctx.config["verdict"].get("reference_members", 32)))
     bounds = {h: tuple(r.bounds) for h, r in results.items()}
-    inf = infer(ens, fl, mission_spec=ctx.mission.spec, bounds=bounds, r_id=r_id, reference=reference)
+    model_error = ctx.config["verdict"].get("model_error")
+    inf = infer(ens, fl, mission_spec=ctx.mission.spec, bounds=bounds, r_id=r_id, reference=reference,
+                model_error=model_error)
     joint = simulate_pairs(ctx, inf, ens, ens["nothing"].members.shape[1])
     if joint:
-        inf = infer(ens, fl, mission_spec=ctx.mission.spec, bounds=bounds, r_id=r_id, reference=reference)
+        inf = infer(ens, fl, mission_spec=ctx.mission.spec, bounds=bounds, r_id=r_id, reference=reference,
+                    model_error=model_error)
         for e in joint:
             m = inf.models["+".join(e["hypotheses"])]
             e.update({"probability": m.probability, "log_evidence": m.log_evidence, "median": m.median,
@@ -361,6 +364,7 @@ def run_verdict(ctx: AnalysisContext, hypothesis_paths, reconstruction, out_json
          "gain_improvement": ((), g["improvement"], {"units": "1", "long_name": "relative reduction of the envelope error"})},
         coords={"hypothesis": ("hypothesis", list(HYPOTHESES), {"units": "1", "long_name": "hypothesis"})},
         attrs={"cause": json.dumps(cause), "summary": verdict.summary})
+    status = xr.merge([status, inference_inputs_dataset(fl, reference, ens, r_id)])
     write_dataset(status, out_nc, title=f"{ctx.mission.name} verdict", source="postflight verdict",
                   config=ctx.config, inputs=inputs)
     return verdict

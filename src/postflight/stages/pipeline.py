@@ -25,7 +25,7 @@ log = logging.getLogger(__name__)
 
 
 def run_analysis(mission_path, telemetry_dir, workdir, *, config_path="config/config.yaml", overrides=None,
-                 modal_methods=("ssi",), members=None) -> Verdict:
+                 modal_methods=("ssi",), members=None, verdict_only=False) -> Verdict:
     """Decode, re-fit the trajectory, identify modes, reconstruct, test every hypothesis, decide.
 
     Parameters
@@ -44,6 +44,10 @@ def run_analysis(mission_path, telemetry_dir, workdir, *, config_path="config/co
         Identification methods of the modes stage.
     members : int, optional
         Ensemble size of the reconstruction and the verdict (default 8).
+    verdict_only : bool
+        Keep the workdir's decoded data, trajectory, modes, reconstruction and hypothesis files
+        (written by an earlier run with the same inputs) and run the verdict alone, with the
+        configuration given now (e.g. new ``verdict`` settings on a campaign).
 
     Returns
     -------
@@ -62,6 +66,16 @@ def run_analysis(mission_path, telemetry_dir, workdir, *, config_path="config/co
     cfg_path = w / "config.yaml"
     cfg_path.write_text(yaml.safe_dump(cfg, sort_keys=True))
     l1, snd, traj, modes = w / "level1.nc", w / "sounding.dat", w / "trajectory.nc", w / "modes.nc"
+    if verdict_only:
+        paths = [w / "hypotheses" / f"{h}.json" for h in HYPOTHESES]
+        missing = [str(q) for q in (l1, snd, traj, modes, w / "reconstruction.nc", *paths) if not q.exists()]
+        if missing:
+            from ..errors import ConfigError
+
+            raise ConfigError(f"{w}: the verdict alone needs an earlier analysis's files; missing {', '.join(missing)}")
+        ctx = AnalysisContext(str(mission_path), str(l1), str(traj), str(snd), str(modes), str(cfg_path))
+        return run_verdict(ctx, paths, w / "reconstruction.nc", w / "verdict.json", w / "verdict.nc",
+                           w / "extended.nc", n_members=members or 8)
     stage_ingest(mission_path, l1, w / "decode_quality.json", snd, telemetry_dir=telemetry_dir)
     stage_trajectory_fit(mission_path, l1, snd, traj)
     an = cfg["analysis"]

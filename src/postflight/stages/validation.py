@@ -61,7 +61,8 @@ def _cmd_analyse(args) -> int:
         raise ConfigError("--settings: expected a JSON object with keys config, members, hypotheses "
                           "(the analysis section of config/validation.yaml)")
     v = run_analysis(args.mission, args.telemetry, args.workdir, config_path=s["config"],
-                     overrides={"hypotheses": s["hypotheses"]}, members=int(s["members"]))
+                     overrides={"hypotheses": s["hypotheses"]}, members=int(s["members"]),
+                     verdict_only=args.verdict_only)
     log.info("verdict: %s", v.summary)
     return 0
 
@@ -116,6 +117,8 @@ def register_cli(subparsers) -> None:
     a.add_argument("--telemetry", required=True, help="PFTM-1 telemetry directory")
     a.add_argument("--workdir", required=True, help="directory of the stage outputs (verdict.json among them)")
     a.add_argument("--settings", required=True, help="JSON: the analysis section of the campaign file")
+    a.add_argument("--verdict-only", action="store_true",
+                   help="keep the workdir's earlier stage outputs and run the verdict alone (new verdict settings)")
     a.set_defaults(func=_cmd_analyse)
     c = sub.add_parser("score", help="score one case's verdict against its truth")
     c.add_argument("campaign", help="campaign file")
