@@ -42,17 +42,17 @@ def _world(rng, n=4, n_ref=40):
     numbers, as the analysis's do) and an independent reference ensemble of the nothing model."""
     corr = 0.3 * np.ones((P, P)) + 0.7 * np.eye(P)
     corr[J_A4, FEATS.index("a4_lins")] = corr[FEATS.index("a4_lins"), J_A4] = 0.9
-    noise = rng.multivariate_normal(np.zeros(P), corr, size=n) * SIGMA
+    noise = rng.multivariate_normal(np.zeros(P), corr, size=n, method="cholesky") * SIGMA
     ens = {"nothing": inf.Ensemble("nothing", np.zeros(1), (_mean("nothing", 0) + noise)[None])}
     for h, g in GRID.items():
         ens[h] = inf.Ensemble(h, g, np.stack([_mean(h, v) + noise for v in g]))
-    ref = inf.Ensemble("reference", np.zeros(1), rng.multivariate_normal(np.zeros(P), corr, size=n_ref)[None] * SIGMA)
+    ref = inf.Ensemble("reference", np.zeros(1), rng.multivariate_normal(np.zeros(P), corr, size=n_ref, method="cholesky")[None] * SIGMA)
     return ens, corr, ref
 
 
 def _flight(rng, model, theta, corr):
     """A flight: the true mean, one member's scatter, the floors' error and the excitation level's shift."""
-    e = rng.multivariate_normal(np.zeros(P), corr) * SIGMA + rng.standard_normal(P) * FLOORS
+    e = rng.multivariate_normal(np.zeros(P), corr, method="cholesky") * SIGMA + rng.standard_normal(P) * FLOORS
     e += np.isin(FEATS, inf.EXCITATION_FEATURES) * rng.normal(0.0, inf.EXCITATION_LOG_SD)
     return dict(zip(FEATS, _mean(model, theta) + e))
 
@@ -140,15 +140,24 @@ def test_a_nominal_flight_has_nothing_to_explain_and_a_strong_fault_is_named():
 
 
 def test_a_louder_excitation_alone_is_the_flexible_null_not_a_cause():
-    """Four times the model's excitation, nothing else: the 4 Hz levels rise together and the shape stays."""
-    rng = np.random.default_rng(17)
-    ens, corr, ref = _world(rng)
-    flight = _flight(rng, "nothing", 0.0, corr)
-    for k in inf.EXCITATION_FEATURES:
-        flight[k] += np.log(4.0)
-    r = inf.infer(ens, flight, mission_spec=SPEC, bounds=BOUNDS, reference=ref)
-    assert r.outcome == "nothing_to_explain"
-    assert r.out_of_sample["flexible_null"] > r.out_of_sample["nominal"]
+    """Four times the model's excitation, nothing else: the 4 Hz levels rise together and the shape stays.
+
+    Over 16 worlds (one draw each): a listed cause on at most 2 (a 2-sigma shift of the excitation prior is
+    absorbed by its nuisance), and the flexible null (a free excitation scale) scores better out of sample
+    than the nominal model on average. One draw alone decides neither: the gain's spread between draws
+    (0.27) is larger than its mean (0.18, measured on these 16)."""
+    named, gain = 0, []
+    for seed in range(100, 116):
+        rng = np.random.default_rng(seed)
+        ens, corr, ref = _world(rng)
+        flight = _flight(rng, "nothing", 0.0, corr)
+        for k in inf.EXCITATION_FEATURES:
+            flight[k] += np.log(4.0)
+        r = inf.infer(ens, flight, mission_spec=SPEC, bounds=BOUNDS, reference=ref)
+        named += r.outcome == "explained"
+        gain.append(r.out_of_sample["flexible_null"] - r.out_of_sample["nominal"])
+    assert named <= 2
+    assert np.mean(gain) > 0
 
 
 def test_identified_frequency_outside_the_scatter_favours_the_frequency_hypothesis():
@@ -225,3 +234,45 @@ def test_model_error_widens_the_posterior_and_names_unknown_features():
     assert wide.ppc["joint"] > sharp.ppc["joint"]
     with pytest.raises(ConfigError, match="verdict.model_error: unknown feature.*f1_ratio"):
         inf.infer(ens, flight, model_error={"f1_ratio": 0.1}, **kw)
+
+
+def test_model_error_fit_recovers_a_hidden_form_error_and_restores_calibration():
+    """Flights carry an error the ensembles do not hold (on the estimated rate's 4 Hz level alone, SD 0.6 in
+    log: an estimator the model gets wrong): the tuning fit (postflight.stages.calibrate.fit_model_error)
+    finds its size, and with it the true model's log score improves on fresh flights and the top
+    probabilities are no longer overconfident (they are without it)."""
+    from postflight.stages.calibrate import CaseInputs, fit_model_error
+
+    rng = np.random.default_rng(4711)
+    hidden_sd = 0.6
+
+    def cases(n):
+        out = []
+        for i in range(n):
+            ens, corr, ref = _world(rng)
+            model, theta = _draw(rng)
+            fl = _flight(rng, model, theta, corr)
+            fl["a4_est"] += rng.normal(0.0, hidden_sd)
+            score = {"true_model": model, **{f"truth_{h}": (theta if h == model else None) for h in BOUNDS}}
+            out.append(CaseInputs(f"c{i}", ens, fl, ref, None, BOUNDS, SPEC, {}, score))
+        return out
+
+    me, rep = fit_model_error(cases(120))
+    assert rep["converged"] and len(rep["cases"]) == 120
+    assert 0.75 * hidden_sd < me["a4_est"] < 1.3 * hidden_sd, me
+    assert max(v for k, v in me.items() if k != "a4_est") < 0.5 * hidden_sd, me
+    fresh = cases(150)
+    res = {}
+    for label, err in (("without", None), ("with", me)):
+        pt, top = [], []
+        for c in fresh:
+            r = inf.infer(c.ensembles, c.flight, mission_spec=SPEC, bounds=BOUNDS, reference=c.reference,
+                          model_error=err)
+            pt.append(r.models[c.score["true_model"]].probability)
+            top += [(m.probability, k == c.score["true_model"]) for k, m in r.models.items() if m.probability >= 0.8]
+        p, o = np.array(top, float).T
+        band = 2.58 * np.sqrt(p.mean() * (1 - p.mean()) / len(p))  # 99 % binomial band of the observed frequency
+        res[label] = (np.mean(np.log(np.maximum(pt, 1e-6))), p.mean() - o.mean(), band)
+    assert res["with"][0] > res["without"][0] + 0.05, res
+    assert res["without"][1] > res["without"][2], res  # overconfident without the model error ...
+    assert abs(res["with"][1]) < res["with"][2], res  # ... and inside the band with it

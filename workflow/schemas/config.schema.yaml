@@ -68,3 +68,4 @@ properties:
         type: object
         description: "Per-feature model-error standard deviation (comparison units: log for levels) added to every model's likelihood variance: the flight's spread about the true model that no ensemble holds. Estimated on the tuning campaign (`python -m postflight.stages.calibrate`, docs/verdict.md); absent: none."
         additionalProperties: {type: number, minimum: 0}
+      pair_prior: {type: number, exclusiveMinimum: 0, description: "Prior weight of a pair of causes relative to the product of its members' weights (default 0.2, docs/verdict.md)."}

@@ -76,7 +76,7 @@ from .reconstruct import FREQ_UPDATE_SCATTER, member_matrix, read_members
 
 __all__ = ["LIKELIHOOD_FEATURES", "Ensemble", "ModelPosterior", "Inference", "infer", "load_ensembles",
            "fault_region", "clean_members", "likelihood_members", "pair_axes", "pairs_to_test", "model_prior", "PPC_ALPHA",
-           "added_variance", "inference_inputs_dataset", "read_inference_inputs"]
+           "added_variance", "inference_inputs_dataset", "predictive", "read_inference_inputs"]
 
 log = logging.getLogger(__name__)
 
@@ -488,7 +488,8 @@ def _quantiles(theta, dens, qs):
 
 
 def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_id=None,
-          reference: Ensemble | None = None, model_error: dict | None = None) -> Inference:
+          reference: Ensemble | None = None, model_error: dict | None = None,
+          pair_prior: float | None = None) -> Inference:
     """Posterior over the models, credible intervals, posterior-predictive check and outcome.
 
     Parameters
@@ -508,6 +509,8 @@ def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_
         prior of every ensemble's variance, :func:`_reference_stats`); None: the nothing ensemble.
     model_error : dict or None
         Per-feature model-error standard deviations (:func:`added_variance`; config ``verdict.model_error``).
+    pair_prior : float or None
+        Prior weight of a pair relative to its members' (:func:`model_prior`; config ``verdict.pair_prior``).
 
     Returns
     -------
@@ -577,7 +580,7 @@ def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_
                                       region=(float(min(a for a, _ in regions)), float(max(b for _, b in regions))),
                                       features=feats)
         pred[name] = (th, w, mu, sd, n, d2)
-    logz = np.array([models[k].log_evidence + math.log(model_prior(k)) for k in models])
+    logz = np.array([models[k].log_evidence + math.log(model_prior(k, pair_prior)) for k in models])
     post = np.exp(logz - special.logsumexp(logz)) if np.isfinite(logz).any() else np.full(len(logz), 1 / len(logz))
     for k, p in zip(models, post):
         models[k].probability = float(p)
@@ -594,6 +597,60 @@ def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_
     oos = _out_of_sample(y, pred, noise, mask, extended)
     return Inference(models=models, best=best, outcome=outcome, ppc=ppc, features=feats, r_id=r_id, notes=notes,
                      out_of_sample=oos)
+
+
+def predictive(ensembles: dict, name: str, theta, flight: dict, *, reference: Ensemble | None = None,
+               model_error: dict | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The flight's residual about one model at one parameter value and the likelihood's covariance there.
+
+    The likelihood of :func:`infer` at ``theta`` (its interpolation, shrinkage and added variance),
+    for the features the flight and this model both have.
+
+    Parameters
+    ----------
+    ensembles : dict
+        :func:`load_ensembles`'s result (pairs added under ``"a+b"``).
+    name : str
+        ``"nothing"``, a hypothesis or a pair.
+    theta : float or (float, float)
+        Parameter value (a pair: one per hypothesis, in the order of the name; clipped to the grid).
+    flight : dict
+        The flight's features (comparison space).
+    reference, model_error :
+        As :func:`infer`.
+
+    Returns
+    -------
+    residual : ndarray
+        (q,) flight minus the model's mean.
+    covariance : ndarray
+        (q, q).
+    index : ndarray
+        (q,) the features' positions in :data:`LIKELIHOOD_FEATURES`.
+    """
+    y = clean_members(np.array([flight.get(k, np.nan) for k in LIKELIHOOD_FEATURES], float))
+    corr, ref_var, _ = _reference_stats(reference if reference is not None else ensembles["nothing"])
+    noise = _Noise(corr, added_variance(model_error))
+    ens = ensembles[name]
+    m, vs, cnt, _ = _moments(ens, ref_var)
+    if name == "nothing":
+        mu, lsd, n = m[0], 0.5 * np.log(vs[0]), float(np.nanmin(cnt))
+    elif ens.axes is None:
+        t = float(np.clip(theta, ens.theta.min(), ens.theta.max()))
+        mu = _interp_rows(ens.theta, m, np.array([t]))[0]
+        lsd = _interp_rows(ens.theta, 0.5 * np.log(vs), np.array([t]))[0]
+        n = float(np.interp(t, ens.theta, np.nanmin(cnt, axis=1)))
+    else:
+        from scipy.interpolate import RegularGridInterpolator
+
+        ax_a, ax_b = ens.axes
+        t = (float(np.clip(theta[0], ax_a[0], ax_a[-1])), float(np.clip(theta[1], ax_b[0], ax_b[-1])))
+        grid = lambda v: RegularGridInterpolator((ax_a, ax_b), v.reshape(len(ax_a), len(ax_b), -1))([t])[0]  # noqa: E731
+        mu, lsd, n = grid(m), grid(0.5 * np.log(vs)), float(np.nanmin(cnt))
+    mask = np.isfinite(y) & np.isfinite(mu)
+    idx = np.flatnonzero(mask)
+    cov = _covariances(np.exp(lsd)[None], noise, np.array([n]), idx)[0]
+    return (y - mu)[idx], cov, idx
 
 
 def _loo(y, pred, noise, mask, exc_sd=None) -> np.ndarray:
@@ -628,13 +685,15 @@ def _out_of_sample(y, pred, noise, mask, extended) -> dict:
     return out
 
 
-def model_prior(name: str) -> float:
-    """Prior weight of a model (:data:`MODEL_PRIOR`; a pair: :data:`PAIR_PRIOR` times its members' weights).
+def model_prior(name: str, pair_prior: float | None = None) -> float:
+    """Prior weight of a model (:data:`MODEL_PRIOR`; a pair: ``pair_prior`` times its members' weights).
 
     Parameters
     ----------
     name : str
         ``"nothing"``, a hypothesis or ``"a+b"``.
+    pair_prior : float or None
+        Weight of a pair relative to the product of its members' (None: :data:`PAIR_PRIOR`).
 
     Returns
     -------
@@ -642,7 +701,7 @@ def model_prior(name: str) -> float:
     """
     if "+" in name:
         a, b = name.split("+")
-        return PAIR_PRIOR * MODEL_PRIOR.get(a, DEFAULT_MODEL_PRIOR) * MODEL_PRIOR.get(b, DEFAULT_MODEL_PRIOR)
+        return (PAIR_PRIOR if pair_prior is None else pair_prior) * MODEL_PRIOR.get(a, DEFAULT_MODEL_PRIOR) * MODEL_PRIOR.get(b, DEFAULT_MODEL_PRIOR)
     return MODEL_PRIOR.get(name, DEFAULT_MODEL_PRIOR)
 
 
