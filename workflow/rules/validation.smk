@@ -2,10 +2,16 @@
 # with `--config validation_subset=ci`. Per case: one synth of the truth, one of the same flight
 # without the hidden effects (detectability reference), one analysis of the telemetry alone, one
 # score; then cases.csv and report.html. Each job is single-threaded (threads: 1, NUMBA_NUM_THREADS=1).
+from pathlib import Path
+
 from postflight.cli import COMMANDS as _COMMANDS
 from postflight.worlds.validation import load_campaign, select_cases
 
-VALIDATION_FILE = "config/validation.yaml"
+# `--config validation_campaign=config/tuning.yaml` runs another campaign file (the tuning set) through
+# the same rules, under results/<file stem>/ (results/validation/ for the frozen campaign).
+VALIDATION_FILE = config.get("validation_campaign") or "config/validation.yaml"
+VNAME = Path(VALIDATION_FILE).stem
+VROOT = f"results/{VNAME}"
 try:
     CAMPAIGN = load_campaign(VALIDATION_FILE)
     VALIDATION_SUBSET = config.get("validation_subset") or ""
@@ -14,9 +20,9 @@ except ConfigError as e:
     _fail(e)
 VCASE = {c["id"]: c for c in CAMPAIGN["cases"]}
 VDIR = (
-    f"results/validation/subset-{VALIDATION_SUBSET}"
+    f"{VROOT}/subset-{VALIDATION_SUBSET}"
     if VALIDATION_SUBSET
-    else "results/validation"
+    else VROOT
 )
 VTAG = f"-{VALIDATION_SUBSET}" if VALIDATION_SUBSET else ""
 # `postflight` once postflight.cli.COMMANDS lists the stage, the stage module run directly until then
@@ -42,7 +48,7 @@ VFILES = {
 # The detectability reference: a second synth without the effects (none for a case without any).
 VREF = {
     k: (
-        {"reference": f"results/validation/cases/{k}/reference/truth.nc"}
+        {"reference": f"{VROOT}/cases/{k}/reference/truth.nc"}
         if c["kind"] != "none"
         else {}
     )
@@ -72,13 +78,13 @@ rule synthesize_validation_case:
         lambda w: VFILES[w.case],
         code=stage_code("validation"),
     output:
-        raw=directory("results/validation/cases/{case}/raw"),
-        truth="results/validation/cases/{case}/truth/truth.nc",
-        scenario="results/validation/cases/{case}/truth/scenario.yaml",
+        raw=directory(f"{VROOT}/cases/{{case}}/raw"),
+        truth=f"{VROOT}/cases/{{case}}/truth/truth.nc",
+        scenario=f"{VROOT}/cases/{{case}}/truth/scenario.yaml",
     log:
-        "logs/validation/{case}/synthesize_validation_case.log",
+        f"logs/{VNAME}/{{case}}/synthesize_validation_case.log",
     benchmark:
-        "benchmarks/validation/{case}/synthesize_validation_case.tsv"
+        f"benchmarks/{VNAME}/{{case}}/synthesize_validation_case.tsv"
     conda:
         "../envs/postflight.yaml"
     threads: 1
@@ -99,12 +105,12 @@ rule synthesize_validation_reference:
         lambda w: VFILES[w.case],
         code=stage_code("validation"),
     output:
-        truth="results/validation/cases/{case}/reference/truth.nc",
-        scenario="results/validation/cases/{case}/reference/scenario.yaml",
+        truth=f"{VROOT}/cases/{{case}}/reference/truth.nc",
+        scenario=f"{VROOT}/cases/{{case}}/reference/scenario.yaml",
     log:
-        "logs/validation/{case}/synthesize_validation_reference.log",
+        f"logs/{VNAME}/{{case}}/synthesize_validation_reference.log",
     benchmark:
-        "benchmarks/validation/{case}/synthesize_validation_reference.tsv"
+        f"benchmarks/{VNAME}/{{case}}/synthesize_validation_reference.tsv"
     conda:
         "../envs/postflight.yaml"
     threads: 1
@@ -114,7 +120,7 @@ rule synthesize_validation_reference:
     params:
         campaign=VALIDATION_FILE,
         case=lambda w: VPARAMS[w.case],
-        raw=lambda w: f"results/validation/cases/{w.case}/reference/raw",
+        raw=lambda w: f"{VROOT}/cases/{w.case}/reference/raw",
     shell:
         f"NUMBA_NUM_THREADS={{threads}} {VPROG} --threads {{threads}} validation synth {{params.campaign}}"
         " {wildcards.case} --reference --scenario-out {output.scenario} --out {params.raw}"
@@ -123,15 +129,15 @@ rule synthesize_validation_reference:
 
 rule analyse_validation_case:
     input:
-        raw="results/validation/cases/{case}/raw",
+        raw=f"{VROOT}/cases/{{case}}/raw",
         mission=lambda w: VCASE[w.case]["mission"],
         code=stage_code("validation"),
     output:
-        verdict="results/validation/cases/{case}/analysis/verdict.json",
+        verdict=f"{VROOT}/cases/{{case}}/analysis/verdict.json",
     log:
-        "logs/validation/{case}/analyse_validation_case.log",
+        f"logs/{VNAME}/{{case}}/analyse_validation_case.log",
     benchmark:
-        "benchmarks/validation/{case}/analyse_validation_case.tsv"
+        f"benchmarks/{VNAME}/{{case}}/analyse_validation_case.tsv"
     conda:
         "../envs/postflight.yaml"
     threads: 1
@@ -140,7 +146,7 @@ rule analyse_validation_case:
         runtime=30,
     params:
         settings=json.dumps(CAMPAIGN["analysis"], sort_keys=True, separators=(",", ":")),
-        workdir=lambda w: f"results/validation/cases/{w.case}/analysis",
+        workdir=lambda w: f"{VROOT}/cases/{w.case}/analysis",
     shell:
         f"NUMBA_NUM_THREADS={{threads}} {VPROG} --threads {{threads}} validation analyse {{input.mission}}"
         " --telemetry {input.raw} --workdir {params.workdir}"
@@ -150,15 +156,15 @@ rule analyse_validation_case:
 rule score_validation_case:
     input:
         unpack(lambda w: VREF[w.case]),
-        verdict="results/validation/cases/{case}/analysis/verdict.json",
-        truth="results/validation/cases/{case}/truth/truth.nc",
+        verdict=f"{VROOT}/cases/{{case}}/analysis/verdict.json",
+        truth=f"{VROOT}/cases/{{case}}/truth/truth.nc",
         code=stage_code("validation"),
     output:
-        score="results/validation/cases/{case}/score.json",
+        score=f"{VROOT}/cases/{{case}}/score.json",
     log:
-        "logs/validation/{case}/score_validation_case.log",
+        f"logs/{VNAME}/{{case}}/score_validation_case.log",
     benchmark:
-        "benchmarks/validation/{case}/score_validation_case.tsv"
+        f"benchmarks/{VNAME}/{{case}}/score_validation_case.tsv"
     conda:
         "../envs/postflight.yaml"
     threads: 1
@@ -181,16 +187,16 @@ rule validation_report:
     input:
         campaign=VALIDATION_FILE,
         scores=expand(
-            "results/validation/cases/{case}/score.json", case=VALIDATION_CASES
+            f"{VROOT}/cases/{{case}}/score.json", case=VALIDATION_CASES
         ),
         code=stage_code("validation"),
     output:
         csv=f"{VDIR}/cases.csv",
         html=f"{VDIR}/report.html",
     log:
-        f"logs/validation/report{VTAG}.log",
+        f"logs/{VNAME}/report{VTAG}.log",
     benchmark:
-        f"benchmarks/validation/report{VTAG}.tsv"
+        f"benchmarks/{VNAME}/report{VTAG}.tsv"
     conda:
         "../envs/postflight.yaml"
     threads: 1

@@ -20,6 +20,7 @@ properties:
     description: Missions built by `rule all` (each a config/missions/{name}.yaml).
     items: {type: string, pattern: "^[A-Za-z0-9_-]+$"}
   validation_subset: {type: string, pattern: "^[A-Za-z0-9_-]*$", description: "Target `validation` runs this subset of config/validation.yaml (e.g. ci); unset or empty: every case."}
+  validation_campaign: {type: string, description: "Campaign file the target `validation` runs (default config/validation.yaml, the frozen campaign; config/tuning.yaml is the tuning set); results under results/<file stem>/."}
   simulation:
     type: object
     description: Analysis simulations.

@@ -45,7 +45,29 @@ MODEL_ERROR_MIN = 1e-3  # least model-error SD of the fit (comparison units): th
 
 @dataclass
 class CaseInputs:
-    """Everything the inference of one analysed case needs, and its score."""
+    """Everything the inference of one analysed case needs, and its score.
+
+    Parameters
+    ----------
+    case : str
+        Case id (the case directory's name).
+    ensembles : dict
+        Per model, the :class:`~postflight.diagnosis.inference.Ensemble` read back from ``verdict.nc``.
+    flight : dict
+        The flight's features in comparison space (log of levels).
+    reference : Ensemble or None
+        The independent reference ensemble (nothing model, its own seeds).
+    r_id : float or None
+        Identified first-mode frequency ratio (1 = pre-flight model), None when not identified.
+    bounds : dict
+        Per hypothesis, the (low, high) of its parameter grid.
+    mission_spec : dict
+        The mission file's contents (foreseen scatter, priors).
+    verdict : dict
+        The case's ``verdict.json`` as the analysis wrote it.
+    score : dict
+        The case's ``score.json`` (truth-side; read only by the calibration, never by the analysis).
+    """
 
     case: str
     ensembles: dict
