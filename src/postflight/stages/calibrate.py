@@ -94,11 +94,17 @@ def collect(case_dirs) -> list[CaseInputs]:
     """
     from ..diagnosis.inference import hypothesis_files, load_ensembles, read_inference_inputs
     from ..diagnosis.results import read_hypothesis
+    from ..errors import ConfigError
     from ..vehicle.mission import load_mission
 
     out, missions = [], {}
     for d in map(Path, case_dirs):
         a = d / "analysis"
+        need = [d / "score.json", a / "verdict.nc", a / "verdict.json", a / "reconstruction.nc"]
+        missing = [str(f) for f in need if not f.is_file()]
+        if missing:
+            raise ConfigError(f"{d}: not an analysed and scored case: missing {', '.join(missing)} "
+                              "(run the campaign first: snakemake validation --config validation_campaign=...)")
         score = json.loads((d / "score.json").read_text())
         flight, reference, pairs, r_id = read_inference_inputs(a / "verdict.nc")
         jsons = sorted((a / "hypotheses").glob("*.json"))
@@ -267,6 +273,7 @@ def _main(argv=None) -> int:
     logging.basicConfig(level=logging.WARNING)
     try:
         camp = load_campaign(args.campaign)
+        _refuse_frozen(args.campaign, camp)
         cases = collect(args.cases)
         me = yaml.safe_load(Path(args.model_error).read_text()) if args.model_error else None
         _, base = rescore(cases, camp, me)
@@ -284,6 +291,22 @@ def _main(argv=None) -> int:
         print(f"calibrate: error: {e}", file=sys.stderr)
         return 2
     return 0
+
+
+FROZEN_CAMPAIGN = "config/validation.yaml"
+
+
+def _refuse_frozen(path: str, camp: dict) -> None:
+    """Nothing is tuned on the frozen campaign: refuse its file, or any file with its master seed."""
+    from ..errors import ConfigError
+    from ..worlds.validation import load_campaign
+
+    frozen = Path(FROZEN_CAMPAIGN)
+    if not frozen.exists():
+        return
+    if Path(path).resolve() == frozen.resolve() or camp.get("master_seed") == load_campaign(frozen)["master_seed"]:
+        raise ConfigError(f"{path}: the frozen validation campaign ({FROZEN_CAMPAIGN}, master seed "
+                          f"{camp.get('master_seed')}) is never tuned on; calibrate on config/tuning.yaml")
 
 
 def _brief(summary: dict) -> dict:
