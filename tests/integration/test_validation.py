@@ -62,17 +62,25 @@ def wf(tmp_path):
 
 
 def test_full_campaign_job_list(wf):
-    """One synth, one analysis and one score per case; a reference synth per case with an effect."""
+    """One synth, one analysis and one score per case; a reference synth per case with an effect; one synth
+    without each cause of a case with two (does it show beside the other?); the tuning file the same way."""
     cases = yaml.safe_load((wf / "config/validation.yaml").read_text())["cases"]
     r = _smk(wf, "-n", "validation")
     assert r.returncode == 0, r.stderr
     jobs = _jobs(r.stdout)
     n = len(cases)
     with_effect = sum(1 for c in cases if c["kind"] != "none")
+    camp = V.load_campaign(wf / "config/validation.yaml")
+    members = sum(len(V.masking_members(c)) for c in camp["cases"])
     assert jobs == {"synthesize_validation_case": n, "synthesize_validation_reference": with_effect,
+                    "synthesize_validation_without": members,
                     "analyse_validation_case": n, "score_validation_case": n, "validation_report": 1,
                     "validation": 1}
-    assert n >= 100
+    assert n >= 100 and members >= 40
+    r = _smk(wf, "-n", "validation", "--config", "validation_campaign=config/tuning.yaml")
+    assert r.returncode == 0, r.stderr
+    assert _jobs(r.stdout)["analyse_validation_case"] == len(yaml.safe_load((wf / "config/tuning.yaml").read_text())["cases"])
+    assert "results/tuning/report.html" in r.stdout
     r = _smk(wf, "-n", "validation", "--config", "validation_subset=ci")
     assert _jobs(r.stdout)["analyse_validation_case"] == 6
     assert "results/validation/subset-ci/report.html" in r.stdout

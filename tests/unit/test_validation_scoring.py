@@ -200,6 +200,55 @@ def test_flown_profile_is_the_wind_cause(campaign):
     assert_allclose(row["size_position"], 0.5, atol=2e-3)
 
 
+_PAIR = {"id": "l951", "kind": "aeroelastic_wind+delay", "plant": "lumped", "seed": 13,
+         "mission": "config/missions/VV01.yaml", "mission_path": "config/missions/VV01.yaml",
+         "sounding": "resources/soundings/jan20_sounding.txt", "sounding_path": "resources/soundings/jan20_sounding.txt",
+         "effects": {"aeroelastic_wind": {"meso_rms": 1.8}, "delay": {"extra_s": 0.07}}}
+
+
+def test_without_one_cause_keeps_the_other(campaign):
+    assert V.masking_members(_PAIR) == ["aeroelastic_wind", "delay"]
+    sc = V.case_scenario(campaign, _PAIR, without="delay")
+    assert sc["effects"] == {"aeroelastic_wind": {"meso_rms": 1.8}} and sc["seed"] == 13
+    assert V.case_scenario(campaign, _PAIR, without="aeroelastic_wind")["effects"] == {"delay": {"extra_s": 0.07}}
+    with pytest.raises(ConfigError, match="backlash: not a cause the case hides"):
+        V.case_scenario(campaign, _PAIR, without="backlash")
+    single = {**_PAIR, "kind": "delay", "effects": {"delay": {"extra_s": 0.07}}}
+    assert V.masking_members(single) == []
+
+
+def test_a_divergent_cause_masks_the_other_and_the_shown_score_says_so(campaign):
+    """Truth levels: both causes 0.5 deg/s; without the wind still 0.49 (the divergent delay masks it), without the
+    delay 0.02: only the delay shows. Naming the delay alone is right on the shown score, wrong on the strict one;
+    naming a cause that is not hidden is wrong on both."""
+    lev = {"a4_deg_s": 0.5, "rigid_deg": 0.3, "draws": {}}
+    ref = {"a4_deg_s": 0.01, "rigid_deg": 0.01, "draws": {}}
+    without = {"aeroelastic_wind": {"a4_deg_s": 0.49, "rigid_deg": 0.29}, "delay": {"a4_deg_s": 0.02, "rigid_deg": 0.01}}
+    assert V.shown_causes(_PAIR, lev, ref, without) == ["delay"]
+    assert V.shown_causes(_PAIR, lev, ref, None) is None
+    row = V.score_case(campaign, _PAIR, _verdict(["delay"]), lev, ref, without)
+    assert row["shown"] == '["delay"]' and row["correct_shown"] is True and row["correct"] is False
+    assert V.score_case(campaign, _PAIR, _verdict(["aeroelastic_wind", "delay"]), lev, ref, without)["correct_shown"]
+    assert not V.score_case(campaign, _PAIR, _verdict(["aeroelastic_wind"]), lev, ref, without)["correct_shown"]
+    assert not V.score_case(campaign, _PAIR, _verdict(["delay", "backlash"]), lev, ref, without)["correct_shown"]
+    assert V.score_case(campaign, _PAIR, _verdict(["delay"]), lev, ref)["correct_shown"] is None
+    # both show when each moves a level by 1.5 or more
+    both = {"aeroelastic_wind": {"a4_deg_s": 0.3, "rigid_deg": 0.3}, "delay": {"a4_deg_s": 0.02, "rigid_deg": 0.01}}
+    assert V.shown_causes(_PAIR, lev, ref, both) == ["aeroelastic_wind", "delay"]
+    assert not V.score_case(campaign, _PAIR, _verdict(["delay"]), lev, ref, both)["correct_shown"]
+
+
+@pytest.mark.parametrize("ratio, cause, ok", [
+    (1.2, [], True), (1.2, ["delay"], True), (1.2, ["backlash"], False),  # not shown: named or not, nothing else
+    (2.0, [], False), (2.0, ["delay"], True), (1 / 2.0, ["delay"], True), (1 / 2.0, [], False),
+])
+def test_a_single_cause_shows_by_its_reference_ratio(campaign, ratio, cause, ok):
+    single = {**_PAIR, "kind": "delay", "effects": {"delay": {"extra_s": 0.07}}}
+    lev = {"a4_deg_s": 0.1 * ratio, "rigid_deg": 0.1, "draws": {}}
+    row = V.score_case(campaign, single, _verdict(cause), lev, {"a4_deg_s": 0.1, "rigid_deg": 0.1})
+    assert row["correct_shown"] is ok
+
+
 def test_score_row(campaign):
     case = {"id": "l900", "kind": "backlash", "plant": "lumped", "seed": 11, "mission": "config/missions/VV01.yaml",
             "sounding": "resources/soundings/jan20_sounding.txt", "effects": {"backlash": {"width_deg": 0.0948}}}
@@ -233,6 +282,7 @@ def test_summary_and_outputs(tmp_path, campaign):
     assert s["overall"]["n"] == 30 and s["overall"]["correct"] == sum(r["correct"] for r in rows)
     assert sum(sum(v.values()) for v in s["confusion"].values()) == 30
     assert len(s["misses"]) == 30 - s["overall"]["correct"]
+    assert s["shown"]["all"]["n"] + s["shown"]["all"]["unknown"] == 30  # pairs without their synths: unknown
     csv_path = V.write_cases_csv(rows, tmp_path / "cases.csv")
     lines = csv_path.read_text().splitlines()
     assert len(lines) == 31 and lines[0].startswith("case,plant,mission,seed")

@@ -5,7 +5,12 @@
 from pathlib import Path
 
 from postflight.cli import COMMANDS as _COMMANDS
-from postflight.worlds.validation import load_campaign, select_cases
+from postflight.worlds.validation import (
+    CAUSES,
+    load_campaign,
+    masking_members,
+    select_cases,
+)
 
 # `--config validation_campaign=config/tuning.yaml` runs another campaign file (the tuning set) through
 # the same rules, under results/<file stem>/ (results/validation/ for the frozen campaign).
@@ -19,11 +24,7 @@ try:
 except ConfigError as e:
     _fail(e)
 VCASE = {c["id"]: c for c in CAMPAIGN["cases"]}
-VDIR = (
-    f"{VROOT}/subset-{VALIDATION_SUBSET}"
-    if VALIDATION_SUBSET
-    else VROOT
-)
+VDIR = f"{VROOT}/subset-{VALIDATION_SUBSET}" if VALIDATION_SUBSET else VROOT
 VTAG = f"-{VALIDATION_SUBSET}" if VALIDATION_SUBSET else ""
 # `postflight` once postflight.cli.COMMANDS lists the stage, the stage module run directly until then
 VPROG = (
@@ -55,9 +56,20 @@ VREF = {
     for k, c in VCASE.items()
 }
 
+# Cases with two or more causes: one synth more per cause, the flight without it alone (does it show
+# beside the other? worlds.validation.shown_causes).
+VWITHOUT = {
+    k: {
+        f"without_{m}": f"{VROOT}/cases/{k}/without-{m}/truth.nc"
+        for m in masking_members(c)
+    }
+    for k, c in VCASE.items()
+}
+
 
 wildcard_constraints:
     case="|".join(VCASE) or "[a-z]{1,2}[0-9]{3}",
+    cause="|".join(CAUSES),
 
 
 # scoring reads three small files for 1.5 s of CPU: not worth a cluster submission
@@ -127,6 +139,33 @@ rule synthesize_validation_reference:
         " --truth {output.truth} > {log} 2>&1 && rm -r {params.raw}"
 
 
+rule synthesize_validation_without:
+    input:
+        lambda w: VFILES[w.case],
+        code=stage_code("validation"),
+    output:
+        truth=f"{VROOT}/cases/{{case}}/without-{{cause}}/truth.nc",
+        scenario=f"{VROOT}/cases/{{case}}/without-{{cause}}/scenario.yaml",
+    log:
+        f"logs/{VNAME}/{{case}}/synthesize_validation_without-{{cause}}.log",
+    benchmark:
+        f"benchmarks/{VNAME}/{{case}}/synthesize_validation_without-{{cause}}.tsv"
+    conda:
+        "../envs/postflight.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=20,
+    params:
+        campaign=VALIDATION_FILE,
+        case=lambda w: VPARAMS[w.case],
+        raw=lambda w: f"{VROOT}/cases/{w.case}/without-{w.cause}/raw",
+    shell:
+        f"NUMBA_NUM_THREADS={{threads}} {VPROG} --threads {{threads}} validation synth {{params.campaign}}"
+        " {wildcards.case} --without {wildcards.cause} --scenario-out {output.scenario} --out {params.raw}"
+        " --truth {output.truth} > {log} 2>&1 && rm -r {params.raw}"
+
+
 rule analyse_validation_case:
     input:
         raw=f"{VROOT}/cases/{{case}}/raw",
@@ -155,7 +194,7 @@ rule analyse_validation_case:
 
 rule score_validation_case:
     input:
-        unpack(lambda w: VREF[w.case]),
+        unpack(lambda w: {**VREF[w.case], **VWITHOUT[w.case]}),
         verdict=f"{VROOT}/cases/{{case}}/analysis/verdict.json",
         truth=f"{VROOT}/cases/{{case}}/truth/truth.nc",
         code=stage_code("validation"),
@@ -177,18 +216,21 @@ rule score_validation_case:
         reference=lambda w, input: (
             f"--reference {input.reference}" if "reference" in input.keys() else ""
         ),
+        without=lambda w, input: " ".join(
+            f"--without {k[len('without_'):]}={input[k]}"
+            for k in input.keys()
+            if k.startswith("without_")
+        ),
     shell:
         f"NUMBA_NUM_THREADS={{threads}} {VPROG} --threads {{threads}} validation score {{params.campaign}}"
         " {wildcards.case} --verdict {input.verdict} --truth {input.truth}"
-        " {params.reference} --out {output.score} > {log} 2>&1"
+        " {params.reference} {params.without} --out {output.score} > {log} 2>&1"
 
 
 rule validation_report:
     input:
         campaign=VALIDATION_FILE,
-        scores=expand(
-            f"{VROOT}/cases/{{case}}/score.json", case=VALIDATION_CASES
-        ),
+        scores=expand(f"{VROOT}/cases/{{case}}/score.json", case=VALIDATION_CASES),
         code=stage_code("validation"),
     output:
         csv=f"{VDIR}/cases.csv",

@@ -36,16 +36,20 @@ def _case(args):
 def _cmd_synth(args) -> int:
     import yaml
 
+    from ..errors import ConfigError
     from ..worlds.synth import synthesize
     from ..worlds.validation import case_scenario
 
     camp, case = _case(args)
-    sc = case_scenario(camp, case, reference=args.reference)
+    if args.reference and args.without:
+        raise ConfigError("validation synth: --reference and --without exclude each other")
+    sc = case_scenario(camp, case, reference=args.reference, without=args.without)
     sp = Path(args.scenario_out)
     sp.parent.mkdir(parents=True, exist_ok=True)
     sp.write_text(yaml.safe_dump(sc, sort_keys=True))
     counts = synthesize(sp, args.out, args.truth)
-    log.info("case %s%s: wrote %s: %s", case["id"], " (reference)" if args.reference else "", args.out, counts)
+    tag = " (reference)" if args.reference else (f" (without {args.without})" if args.without else "")
+    log.info("case %s%s: wrote %s: %s", case["id"], tag, args.out, counts)
     return 0
 
 
@@ -70,7 +74,7 @@ def _cmd_analyse(args) -> int:
 def _cmd_score(args) -> int:
     from ..errors import ConfigError
     from ..provenance import write_json
-    from ..worlds.validation import score_case, truth_levels
+    from ..worlds.validation import masking_members, score_case, truth_levels
 
     camp, case = _case(args)
     try:
@@ -79,7 +83,16 @@ def _cmd_score(args) -> int:
         raise ConfigError(f"{args.verdict}: invalid JSON ({e.msg})") from e
     levels = truth_levels(args.truth)
     ref = truth_levels(args.reference) if args.reference else levels
-    write_json(score_case(camp, case, verdict, levels, ref), args.out)
+    without = {}
+    for item in args.without or []:
+        cause, sep, path = item.partition("=")
+        if not sep or not path:
+            raise ConfigError(f"validation score: --without {item!r}: expected CAUSE=TRUTH.nc")
+        if cause not in masking_members(case):
+            raise ConfigError(f"validation score: --without {cause}: case {case['id']} has no such cause beside "
+                              f"another (expected one of: {', '.join(masking_members(case)) or 'none'})")
+        without[cause] = truth_levels(path)
+    write_json(score_case(camp, case, verdict, levels, ref, without or None), args.out)
     return 0
 
 
@@ -111,6 +124,7 @@ def register_cli(subparsers) -> None:
     s.add_argument("--out", required=True, help="telemetry directory to write")
     s.add_argument("--truth", required=True, help="truth NetCDF to write")
     s.add_argument("--reference", action="store_true", help="the same flight without the hidden effects")
+    s.add_argument("--without", metavar="CAUSE", help="the same flight without this one hidden cause (pairs: does it show?)")
     s.set_defaults(func=_cmd_synth)
     a = sub.add_parser("analyse", help="the whole analysis of one telemetry directory (never reads the case)")
     a.add_argument("mission", help="mission file (the pre-flight model)")
@@ -126,6 +140,8 @@ def register_cli(subparsers) -> None:
     c.add_argument("--verdict", required=True, help="the case's verdict.json")
     c.add_argument("--truth", required=True, help="the case's truth NetCDF")
     c.add_argument("--reference", help="truth NetCDF of the same flight without the effects (default: --truth)")
+    c.add_argument("--without", action="append", metavar="CAUSE=TRUTH",
+                   help="truth NetCDF of the same flight without one of its causes (repeat per cause of a pair)")
     c.add_argument("--out", required=True, help="score JSON to write")
     c.set_defaults(func=_cmd_score)
     r = sub.add_parser("report", help="cases.csv and report.html from the case scores")

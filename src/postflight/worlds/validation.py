@@ -30,7 +30,7 @@ from ..config import load_yaml, validate
 from ..errors import ConfigError
 
 __all__ = ["CAUSES", "OUTCOMES", "load_campaign", "select_cases", "case_scenario", "truth_levels",
-           "verdict_outcome", "is_correct", "score_case", "wilson_interval", "summarise", "write_cases_csv",
+           "verdict_outcome", "is_correct", "is_correct_shown", "shown_causes", "masking_members", "score_case", "wilson_interval", "summarise", "write_cases_csv",
            "write_report", "read_rows"]
 
 log = logging.getLogger(__name__)
@@ -53,6 +53,11 @@ _EFFECTIVE = {"aeroelastic_wind": ("meso_rms_m_s", None), "delay": ("extra_delay
 # assumptions, round values chosen before any case ran.
 DETECTABILITY_BINS = ((0.0, 1.5, "< 1.5 (barely)"), (1.5, 2.0, "1.5-2"), (2.0, 5.0, "2-5"), (5.0, 20.0, "5-20"),
                       (20.0, 60.0, "20-60"), (60.0, math.inf, ">= 60 (divergent)"))
+#: A hidden cause "shows" when removing it alone changes the truth's 4 Hz level or rigid-band nozzle level
+#: by this factor either way: the upper edge of the detectability bin "< 1.5 (barely)", set before any case
+#: ran. It measures what the flight's two primary observables show, nothing else: a cause that shows only
+#: in the identified frequency or the INS/LINS ratio counts as not shown.
+SHOWN_RATIO = 1.5
 SIZE_BINS = ((0.0, 1 / 3, "lower third"), (1 / 3, 2 / 3, "middle third"), (2 / 3, 1.0 + 1e-9, "upper third"))
 Z95 = float(st.norm.ppf(0.975))  # 1.959964: two-sided 95 % normal quantile
 
@@ -147,7 +152,7 @@ def select_cases(campaign: dict, subset=None) -> list[dict]:
     return [c for c in campaign["cases"] if c["id"] in ids]
 
 
-def case_scenario(campaign: dict, case: dict, *, reference=False) -> dict:
+def case_scenario(campaign: dict, case: dict, *, reference=False, without: str | None = None) -> dict:
     """The scenario file content of one case (``postflight synth`` reads it).
 
     Parameters
@@ -160,6 +165,10 @@ def case_scenario(campaign: dict, case: dict, *, reference=False) -> dict:
         True: the same flight with the hidden effects and the unmodelled effects removed (same seed,
         plant, handed sounding and model errors; a flown profile with meso-scale wind replaced by the
         handed sounding and the synthetic low-frequency difference), the reference of the detectability ratios.
+    without : str, optional
+        A cause the case hides (:func:`masking_members`): the same flight with that cause alone removed
+        (a flown profile's meso-scale wind as for ``reference``), everything else kept; the reference of
+        whether that cause shows beside the others (:func:`shown_causes`).
 
     Returns
     -------
@@ -167,11 +176,16 @@ def case_scenario(campaign: dict, case: dict, *, reference=False) -> dict:
         Scenario keys (workflow/schemas/scenario.schema.yaml). ``plant`` is written only when it is not
         ``lumped`` (the default), so lumped cases run on a scenario schema that predates the key.
     """
+    if without is not None and without not in _hidden_values(case):
+        raise ConfigError(f"case {case['id']}: --without {without}: not a cause the case hides "
+                          f"(expected one of: {', '.join(sorted(_hidden_values(case))) or 'none'})")
+    effects = {} if reference else {k: v for k, v in json.loads(json.dumps(case["effects"])).items() if k != without}
     sc = {"mission": str(case["mission_path"]), "seed": int(case["seed"]), "sounding": str(case["sounding_path"]),
-          "nuisance": float(campaign["nuisance"]), "effects": {} if reference else json.loads(json.dumps(case["effects"]))}
+          "nuisance": float(campaign["nuisance"]), "effects": effects}
     if case.get("plant", "lumped") != "lumped":
         sc["plant"] = case["plant"]
-    if "flown_wind_path" in case and not (reference and case.get("flown_wind_meso_rms", 0) > 0):
+    meso_off = reference or without == "aeroelastic_wind"
+    if "flown_wind_path" in case and not (meso_off and case.get("flown_wind_meso_rms", 0) > 0):
         sc["flown_wind"] = {"sounding": str(case["flown_wind_path"])}
     if case.get("model_errors"):
         sc["model_errors"] = dict(case["model_errors"])
@@ -271,6 +285,96 @@ def is_correct(case: dict, cause: list) -> bool:
     return set(cause) == set(true) and len(cause) == len(set(cause))
 
 
+def masking_members(case: dict) -> list[str]:
+    """The hidden causes of a case with two or more (a flown profile's meso-scale wind counts).
+
+    Each needs a synth without it alone to tell whether it shows beside the others (:func:`shown_causes`).
+
+    Parameters
+    ----------
+    case : dict
+        One campaign case.
+
+    Returns
+    -------
+    list of str
+        Sorted causes; [] for a single cause, whose reference (all effects off) already tells.
+    """
+    hidden = sorted(c for c in _hidden_values(case) if c in _true_causes(case))
+    return hidden if len(hidden) >= 2 else []
+
+
+def shown_causes(case: dict, levels: dict, reference: dict, without: dict | None = None) -> list[str] | None:
+    """The hidden causes that show on the flight's primary observables (:data:`SHOWN_RATIO`).
+
+    A single cause shows when the truth's 4 Hz level or rigid-band nozzle level differs from the
+    reference's (all effects off) by :data:`SHOWN_RATIO` or more either way; each cause of a pair when the
+    truth differs so from the same flight without that cause alone (a divergent delay masks a wind: the
+    flight with both and with the delay alone are the same flight).
+
+    Parameters
+    ----------
+    case : dict
+        The case.
+    levels, reference : dict
+        :func:`truth_levels` of the truth and of the reference.
+    without : dict, optional
+        ``{cause: truth_levels}`` of the flight without each cause of :func:`masking_members`.
+
+    Returns
+    -------
+    list of str or None
+        Sorted causes that show; None when a pair's reference without one of its causes is missing.
+    """
+    def differs(a, b):
+        out = False
+        for k in ("a4_deg_s", "rigid_deg"):
+            if a[k] > 0 and b[k] > 0:
+                out |= abs(math.log(a[k] / b[k])) >= math.log(SHOWN_RATIO)
+            elif a[k] != b[k]:
+                out = True
+        return out
+
+    true = _true_causes(case)
+    members = masking_members(case)
+    if not members:
+        return [c for c in true if differs(levels, reference)]
+    if without is None or any(c not in without for c in members):
+        return None
+    return sorted(c for c in members if differs(levels, without[c]))
+
+
+def is_correct_shown(case: dict, cause: list, shown: list | None) -> bool | None:
+    """Is the verdict right about the causes the flight *shows* (:func:`shown_causes`)?
+
+    The named causes must include every cause that shows and be among the hidden ones: a cause that does
+    not show may be named or not, no cause that is not hidden may be. A case without a listed cause and
+    a reduced damping are judged as by :func:`is_correct`. This sits beside :func:`is_correct` (the
+    strict score, which needs every hidden cause named), never in its place.
+
+    Parameters
+    ----------
+    case : dict
+        The case.
+    cause : list of str
+        The verdict's ``cause``.
+    shown : list of str or None
+        :func:`shown_causes` (None: not known).
+
+    Returns
+    -------
+    bool or None
+        None when ``shown`` is not known.
+    """
+    true = _true_causes(case)
+    if not true or true == ["modal_damping"]:
+        return is_correct(case, cause)
+    if shown is None:
+        return None
+    named = set(cause)
+    return len(cause) == len(named) and set(shown) <= named <= set(true)
+
+
 def _size_position(campaign: dict, case: dict):
     """Mean position of the case's effect sizes in their campaign log ranges (0 lower bound, 1 upper), or None."""
     sizes = campaign.get("sizes", {})
@@ -315,7 +419,8 @@ def _effective(draws: dict, cause: str):
         return None
 
 
-def score_case(campaign: dict, case: dict, verdict: dict, levels: dict, reference: dict) -> dict:
+def score_case(campaign: dict, case: dict, verdict: dict, levels: dict, reference: dict,
+               without: dict | None = None) -> dict:
     """One row of ``cases.csv``: the case's truth, the verdict's outcome, causes and estimates, the score.
 
     Parameters
@@ -329,12 +434,15 @@ def score_case(campaign: dict, case: dict, verdict: dict, levels: dict, referenc
     levels, reference : dict
         :func:`truth_levels` of the truth and of the reference (effects removed; the truth itself for
         a case without effects).
+    without : dict, optional
+        ``{cause: truth_levels}`` of the same flight without each cause of :func:`masking_members`
+        (cases with two or more causes; without it their ``shown`` and ``correct_shown`` are empty).
 
     Returns
     -------
     dict
         Flat row (JSON-serialisable): identification, truth, detectability ratios (1), outcome, cause,
-        ``correct``, per-cause truth, effective truth, estimate and interval (parameter units), evidence.
+        ``correct``, ``shown`` and ``correct_shown`` (:func:`is_correct_shown`), per-cause truth, effective truth, estimate and interval (parameter units), evidence.
     """
     cause = list(verdict.get("cause") or [])
     outcome = verdict_outcome(verdict)
@@ -366,6 +474,9 @@ def score_case(campaign: dict, case: dict, verdict: dict, levels: dict, referenc
         "outcome": outcome, "cause": json.dumps(cause), "predicted": "+".join(sorted(cause)) if cause else outcome,
         "correct": bool(is_correct(case, cause)), "summary": verdict.get("summary", ""),
     }
+    shown = shown_causes(case, levels, reference, without)
+    row["shown"] = None if shown is None else json.dumps(shown)
+    row["correct_shown"] = is_correct_shown(case, cause, shown)
     hyps = verdict.get("hypotheses", {})
     evidence = {}
     hidden = _hidden_values(case)
@@ -519,6 +630,13 @@ def _rate(rows) -> dict:
     return {"correct": k, **_proportion(k, len(rows))}
 
 
+def _rate_shown(rows) -> dict:
+    """Like :func:`_rate` for ``correct_shown``, over the rows where it is known (``unknown``: the others)."""
+    known = [r for r in rows if r.get("correct_shown") is not None]
+    k = sum(1 for r in known if r["correct_shown"])
+    return {"correct": k, "unknown": len(rows) - len(known), **_proportion(k, len(known))}
+
+
 def summarise(rows: list[dict]) -> dict:
     """Proportions correct with Wilson 95 % intervals: overall, per plant, kind, detectability and size bin, and the confusion matrix.
 
@@ -531,7 +649,8 @@ def summarise(rows: list[dict]) -> dict:
     -------
     dict
         ``overall``, ``plant``, ``kind``, ``detectability``, ``size``, ``plant_detectability``
-        (``{group: {n, correct, rate, low, high}}``), ``confusion`` (``{kind: {predicted: count}}``) and
+        (``{group: {n, correct, rate, low, high}}``), ``shown`` (the same for ``correct_shown``, overall
+        and per plant, with ``unknown``), ``confusion`` (``{kind: {predicted: count}}``) and
         ``misses`` (the rows not correct).
     """
     def by(key):
@@ -544,7 +663,9 @@ def summarise(rows: list[dict]) -> dict:
     for r in rows:
         conf.setdefault(r["kind"], {}).setdefault(r["predicted"], 0)
         conf[r["kind"]][r["predicted"]] += 1
-    return {"overall": _rate(rows), "plant": by(lambda r: r["plant"]), "kind": by(lambda r: r["kind"]),
+    shown = {"all": _rate_shown(rows), **{p: _rate_shown([r for r in rows if r["plant"] == p])
+                                          for p in sorted({r["plant"] for r in rows})}}
+    return {"overall": _rate(rows), "plant": by(lambda r: r["plant"]), "kind": by(lambda r: r["kind"]), "shown": shown,
             "calibration": {"all": calibration(rows),
                             **{p: calibration([r for r in rows if r["plant"] == p])
                                for p in sorted({r["plant"] for r in rows})}},
@@ -624,8 +745,8 @@ models). Coverage: true values inside their 80 % credible interval (verdict.json
 # ------------------------------------------------------------------------------------------ outputs
 def _columns():
     head = ["case", "plant", "mission", "seed", "sounding", "flown_wind", "kind", "effects", "model_errors",
-            "unmodelled", "expected", "outcome", "cause", "predicted", "correct", "a4_ratio", "rigid_ratio",
-            "detectability", "detectability_bin", "size_position", "size_bin"]
+            "unmodelled", "expected", "outcome", "cause", "predicted", "correct", "shown", "correct_shown", "a4_ratio",
+            "rigid_ratio", "detectability", "detectability_bin", "size_position", "size_bin"]
     per = [f"{p}_{c}" for c in CAUSES for p in ("truth", "truth_effective", "estimate", "low", "high",
                                                 "post_low80", "post_high80", "covered80")]
     return head + per + ["true_model", "p_true", "posterior", "summary", "evidence"]
@@ -805,7 +926,8 @@ def write_report(rows: list[dict], path, *, title="postflight validation campaig
                  "flown_wind", "detectability", "a4_ratio", "rigid_ratio", "outcome", "predicted", "summary", "evidence"]
     misses = "<tr>" + "".join(f"<th>{c}</th>" for c in miss_cols) + "</tr>" + "".join(
         "<tr>" + "".join(f"<td>{_fmt(r.get(c))}</td>" for c in miss_cols) + "</tr>" for r in s["misses"])
-    allc = ["case", "plant", "kind", "effects", "detectability", "outcome", "predicted", "correct"]
+    allc = ["case", "plant", "kind", "effects", "detectability", "outcome", "predicted", "correct", "shown",
+            "correct_shown"]
     every = "<tr>" + "".join(f"<th>{c}</th>" for c in allc) + "</tr>" + "".join(
         "<tr>" + "".join(f"<td>{_fmt(r.get(c))}</td>" for c in allc) + "</tr>" for r in rows)
     page = f"""<!DOCTYPE html>
@@ -818,6 +940,11 @@ vertical-align:top}}th{{background:#eee}}td{{max-width:28em;overflow-wrap:anywhe
 a listed cause or pair named exactly (zero or reduced damping: nothing or <code>modal_damping</code>), none named for
 <code>none</code> and the unmodelled effects. Proportions with Wilson 95 % intervals.</p>
 <h2>Headline</h2><ul><li><b>all</b>: {_fmt_rate(s['overall'])}</li>{head}</ul>
+<p>Scored on the causes the flight shows (beside the strict score above, never in its place): a hidden cause
+shows when removing it alone changes the truth's 4 Hz level or rigid-band nozzle level by a factor
+{SHOWN_RATIO} or more (a divergent delay masks a wind beside it); the verdict must name every cause that shows and
+no cause that is not hidden.</p>
+<ul>{"".join(f"<li><b>{html.escape(p)}</b>: {_fmt_rate(d)}" + (f" ({d['unknown']} cases not known: a synth without one of their causes is missing)" if d["unknown"] else "") + "</li>" for p, d in s["shown"].items())}</ul>
 {"<p><b>Cases without a score:</b> " + html.escape(", ".join(failed)) + "</p>" if failed else ""}
 <h2>Confusion matrix</h2><p>Rows: the truth's kind; columns: the verdict's outcome, or the named cause(s) when it
 names one.</p><table>{conf}</table>
