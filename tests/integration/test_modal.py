@@ -502,3 +502,21 @@ def test_vv01_first_mode_tracking_acceptance(vv01_flight):
     assert np.isfinite(err).all(), (t_sel[~np.isfinite(err)], err)
     assert rms <= ACCEPT_RMS, rms
     assert np.all(bound <= 1.0), (t_sel[bound > 1], bound[bound > 1])
+
+
+def test_a_first_mode_far_from_the_fem_is_found_within_the_configured_tolerance():
+    """A first mode at 1.4 x the FEM, lightly damped (a frequency fault near its stability edge): lost
+    when poles must match the FEM within 25 %, found within the analysis's 50 % (config
+    analysis.modal_tolerance; mode 2 of the vehicle sits at 3 x f1, out of reach)."""
+    fs = 200.0
+    t = np.arange(0, 40, 1 / fs)
+    shape = np.sin(np.pi * (STATIONS / 30 - 0.5))[:, None]
+    y = simulate_modes(t, 1.4 * _fem_f1(t)[:, None], [0.003], shape, rng=np.random.default_rng(3))
+    run = dict(fem_frequency=lambda tc: np.array([_fem_f1(tc)]), fem_shape=shape, stations=STATIONS, n_modes=1,
+               window_s=10.0, overlap=0.5, **SINGLE_MODE)
+    lost = modal.identify_sliding(t, y, fs, tol_frequency=0.25, **run)
+    found = modal.identify_sliding(t, y, fs, tol_frequency=0.5, **run)
+    assert np.isnan(lost.frequency.isel(mode=0).values).all()
+    ratio = found.frequency.isel(mode=0).values / _fem_f1(found.time.values)
+    assert np.isfinite(ratio).mean() >= 0.8
+    assert_allclose(np.nanmedian(ratio), 1.4, rtol=0.01)

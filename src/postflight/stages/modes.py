@@ -22,7 +22,8 @@ def stage_modes(mission_path, level1_path, output_path, *, figure_dir, config=No
     """Stage ``identify_modes``: modes 1-3 in sliding windows, Figure 3 and a stabilisation diagram.
 
     Runs :func:`postflight.analysis.modal.identify_modes` with ``window_s = analysis.modal_window``,
-    ``overlap = analysis.modal_overlap`` and the accelerometers decimated to about 100 Hz.
+    ``overlap = analysis.modal_overlap``, ``tol_frequency = analysis.modal_tolerance`` (default 0.25)
+    and the accelerometers decimated to about 100 Hz.
     The stabilisation diagram is redrawn for the pitch-plane window whose first-mode
     frequency is identified with the smallest uncertainty (same preprocessing, SSI-COV).
 
@@ -41,7 +42,8 @@ def stage_modes(mission_path, level1_path, output_path, *, figure_dir, config=No
         The identification written.
     """
     an = (load_config() if config is None else config)["analysis"]
-    opts = {"window_s": float(an["modal_window"]), "overlap": float(an["modal_overlap"]), "decimate_to": 100.0}
+    opts = {"window_s": float(an["modal_window"]), "overlap": float(an["modal_overlap"]), "decimate_to": 100.0,
+            "tol_frequency": float(an.get("modal_tolerance", 0.25))}
     mission = load_mission(mission_path)
     try:
         identify_modes(level1_path, mission_path, output_path, config={"analysis": an}, **opts)
