@@ -13,7 +13,7 @@ analysis:
   phases: [[0.0, 20.0], [20.0, 45.0], [45.0, 70.0], [70.0, 100.0], [100.0, 115.0]]  # s, flight phases
   modal_window: 10.0        # s, sliding-window length of the modal identification
   modal_overlap: 0.5        # 1, overlap of consecutive windows
-  modal_tolerance: 0.5      # 1, a pole matches a FEM mode within this relative frequency distance: the first mode's range the analysis entertains (the frequency hypothesis spans 0.75-1.5 of the FEM), under half the gap to mode 2 (3x f1); at 0.25 a first mode shifted by more than 25 % was lost (identified ratio NaN on the tuning cases of factor 1.24-1.44)
+  modal_far_tolerance: 0.5  # 1, a pole beyond 25 % of the FEM frequency still matches the mode up to this distance when its MAC with the FEM shape is >= 0.9: the first mode's range the analysis entertains (the frequency hypothesis spans 0.75-1.5 of the FEM; mode 2 is at 3x f1). Without it a first mode shifted by more than 25 % was lost (identified ratio NaN on the tuning cases of factor 1.24-1.44); without the MAC condition controller poles at 1.4x (MAC 0.76-0.89) were taken for the mode (docs/modal-identification.md)
   update_modal_frequency: true   # hypotheses (but the frequency one) run on the identified first-mode frequency
 
 hypotheses:

@@ -428,7 +428,8 @@ def vv01_flight(tmp_path_factory):
     decode_synthetic_flight(tmp, sc)
     an = load_config(ROOT / "config" / "config.yaml")["analysis"]
     modal.identify_modes(tmp / "level1.nc", VV01, tmp / "modes.nc", methods=("ssi",),
-                         window_s=float(an["modal_window"]), overlap=float(an["modal_overlap"]), decimate_to=100.0)
+                         window_s=float(an["modal_window"]), overlap=float(an["modal_overlap"]), decimate_to=100.0,
+                         tol_frequency_far=an.get("modal_far_tolerance"))
     return tmp / "modes.nc", tmp / "truth.nc", load_mission(VV01)
 
 
@@ -461,13 +462,16 @@ def test_vv01_first_mode_against_closed_loop_truth(vv01_flight):
 
     Measured with the vehicle model whose first mode is excited by the meso-scale wind, the
     sounding wind and the sensor noise only (no broadband structural force) and the redesigned
-    TVC (docs/control.md): 11/22 windows identify mode 1 in one plane or both (35-45, 55,
-    65-75, 95-110 s). Tracked (``analysis.observation.first_mode_track``, 30 s span; none before
-    35 s) vs closed loop: -0.3..-1.1 % at 35-70 s, +0.9..+2.7 % at 75-90 s; vs structural:
-    -6.9..-5.5 % at 35-70 s. The track sits within 1.2 % of the closed-loop truth over 35-70 s
-    and 5.5-6.9 % below the structural one: the shift is real. The pipeline's single ratio
-    (median over windows and planes) is 1.0621 against 1.0676 structural (-0.5 %;
-    docs/modal-identification.md). Thresholds one step above the measured figures.
+    TVC (docs/control.md). The 10 s SSI windows are sensitive to the numerical libraries: the same
+    truth (1.0676 x FEM structural) identified with numpy 2.4.6 / scipy 1.17.1 / numba 0.68.1 and
+    with numpy 2.2.6 / scipy 1.15.3 / numba 0.61.2 gives 13 and 10 windows with mode 1; tracked
+    (``analysis.observation.first_mode_track``, 30 s span) vs closed loop over 43-72 s -1.6..+3.5 %
+    and -1.1..+4.4 % (the track drifts up towards the structural frequency at 65-70 s), at 45-50 s
+    -0.8/-1.3 % and -0.7/-1.1 %, there 6.5-7.0 % below the structural frequency in both: the shift is
+    real where the mode is most excited; over the excited span at most 4.5 % and 4.9 % from the
+    closed loop. The pipeline's single ratio (median over windows and planes) is -0.96 % and -0.51 %
+    from the structural truth (docs/modal-identification.md). Thresholds one step above the larger of
+    the two.
     """
     tc, fw, tracked, f_ol, f_cl, exc, ratio, r_truth = _flight_errors(vv01_flight)
     ok_win = np.isfinite(fw).any(axis=0)
@@ -476,9 +480,11 @@ def test_vv01_first_mode_against_closed_loop_truth(vv01_flight):
     e_ol = tracked / f_ol - 1
     early = (tc >= 43) & (tc <= 72)
     assert np.isfinite(e_cl[early]).all()
-    assert np.all(np.abs(e_cl[early]) < 0.025), e_cl[early]
-    assert np.all(e_ol[early] < -0.04), e_ol[early]
-    assert np.nanmax(np.abs(e_cl[exc])) < 0.03, e_cl[exc]
+    assert np.all(np.abs(e_cl[early]) < 0.05), e_cl[early]
+    peak = (tc >= 43) & (tc <= 52)
+    assert np.all(np.abs(e_cl[peak]) < 0.02), e_cl[peak]
+    assert np.all(e_ol[peak] < -0.06), e_ol[peak]
+    assert np.nanmax(np.abs(e_cl[exc])) < 0.055, e_cl[exc]
     assert abs(ratio / r_truth - 1) < 0.045, (ratio, r_truth)
 
 
@@ -506,17 +512,24 @@ def test_vv01_first_mode_tracking_acceptance(vv01_flight):
 
 def test_a_first_mode_far_from_the_fem_is_found_within_the_configured_tolerance():
     """A first mode at 1.4 x the FEM, lightly damped (a frequency fault near its stability edge): lost
-    when poles must match the FEM within 25 %, found within the analysis's 50 % (config
-    analysis.modal_tolerance; mode 2 of the vehicle sits at 3 x f1, out of reach)."""
+    when poles must match the FEM within 25 %, found with far matches up to 50 % (config
+    analysis.modal_far_tolerance; mode 2 of the vehicle sits at 3 x f1); a far pole whose shape is not
+    the FEM's (MAC below 0.9) is not taken for the mode."""
     fs = 200.0
     t = np.arange(0, 40, 1 / fs)
     shape = np.sin(np.pi * (STATIONS / 30 - 0.5))[:, None]
     y = simulate_modes(t, 1.4 * _fem_f1(t)[:, None], [0.003], shape, rng=np.random.default_rng(3))
-    run = dict(fem_frequency=lambda tc: np.array([_fem_f1(tc)]), fem_shape=shape, stations=STATIONS, n_modes=1,
+    run = dict(fem_frequency=lambda tc: np.array([_fem_f1(tc)]), stations=STATIONS, n_modes=1,
                window_s=10.0, overlap=0.5, **SINGLE_MODE)
-    lost = modal.identify_sliding(t, y, fs, tol_frequency=0.25, **run)
-    found = modal.identify_sliding(t, y, fs, tol_frequency=0.5, **run)
+    lost = modal.identify_sliding(t, y, fs, fem_shape=shape, **run)
+    found = modal.identify_sliding(t, y, fs, fem_shape=shape, tol_frequency_far=0.5, **run)
     assert np.isnan(lost.frequency.isel(mode=0).values).all()
     ratio = found.frequency.isel(mode=0).values / _fem_f1(found.time.values)
     assert np.isfinite(ratio).mean() >= 0.8
     assert_allclose(np.nanmedian(ratio), 1.4, rtol=0.01)
+    # the same pole against a FEM shape it resembles only partly (MAC 0.86, as the controller poles that
+    # project on the first mode): a near pole of that shape would match (MAC >= 0.3), a far one does not
+    other = np.sin(2 * np.pi * STATIONS / 30)[:, None]
+    assert 0.3 < modal.mac(shape[:, 0], other[:, 0]) < 0.9
+    far_other = modal.identify_sliding(t, y, fs, fem_shape=other, tol_frequency_far=0.5, **run)
+    assert np.isnan(far_other.frequency.isel(mode=0).values).all()

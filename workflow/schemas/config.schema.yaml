@@ -42,7 +42,7 @@ properties:
       phases: {type: array, items: {type: array, items: {type: number}, minItems: 2, maxItems: 2}, description: Flight phases (s).}
       modal_window: {type: number, description: Modal identification window (s).}
       modal_overlap: {type: number, minimum: 0, maximum: 0.95, description: Window overlap (1).}
-      modal_tolerance: {type: number, exclusiveMinimum: 0, maximum: 1, description: "Relative frequency distance within which an identified pole matches a FEM mode (1; default 0.25)."}
+      modal_far_tolerance: {type: number, exclusiveMinimum: 0.25, maximum: 1, description: "Relative frequency distance up to which a pole beyond 25 % of the FEM frequency matches the mode when its MAC with the FEM shape is >= 0.9 (1; absent: no match beyond 25 %)."}
       update_modal_frequency: {type: boolean, description: Reconstruction uses the identified first-mode frequency.}
   hypotheses:
     type: object

@@ -634,6 +634,15 @@ class IdentifyOptions:
         Largest relative distance to the FEM frequency for a match.
     min_mac : float, 1
         Smallest MAC with the FEM shape for a match (when shapes are given).
+    tol_frequency_far : float, 1, or None
+        A pole beyond ``tol_frequency`` and within this distance still matches when its MAC with the
+        FEM shape is at least ``min_mac_far`` (a first mode shifted far from the FEM by a frequency
+        fault); ``None``: no far matches.
+    min_mac_far : float, 1
+        Smallest MAC of a far match. Far from the FEM frequency the shape is the only evidence that a
+        pole is the mode: closed-loop poles of the controller, forced through the nozzle, project on
+        the first mode with MAC 0.76-0.89 (a zero-damping blind flight, VV01), shifted first modes
+        at 0.92-1.00 (tuning cases at 1.42 x the FEM).
     """
 
     window_s: float = 20.0
@@ -653,6 +662,8 @@ class IdentifyOptions:
     max_damping: float = 0.2
     tol_frequency: float = 0.25
     min_mac: float = 0.3
+    tol_frequency_far: float | None = None
+    min_mac_far: float = 0.9
 
 
 def window_times(t, window_s, overlap):
@@ -707,8 +718,12 @@ def _fem_arrays(fem, centres, n_modes, n_ch, what):
     return arr[..., :n_modes]
 
 
-def _match(modes: Modes, f_fem, phi_fem, n_modes, tol, min_mac):
-    """Indices into ``modes`` matched to FEM modes 1..n_modes (-1: none) and their MAC."""
+def _match(modes: Modes, f_fem, phi_fem, n_modes, tol, min_mac, tol_far=None, min_mac_far=0.9):
+    """Indices into ``modes`` matched to FEM modes 1..n_modes (-1: none) and their MAC.
+
+    Within ``tol`` of the FEM frequency a pole needs MAC >= ``min_mac``; beyond, up to ``tol_far``,
+    MAC >= ``min_mac_far`` (and only with shapes given). The score ``MAC - |df|/(tol f)`` is the same
+    for both, so a near candidate is preferred to a far one of equal shape."""
     idx = np.full(n_modes, -1)
     macs = np.full(n_modes, np.nan)
     if len(modes) == 0:
@@ -724,10 +739,11 @@ def _match(modes: Modes, f_fem, phi_fem, n_modes, tol, min_mac):
             if j in used:
                 continue
             rel = abs(modes.frequency[j] - f_fem[k]) / f_fem[k]
-            if rel > tol:
+            far = rel > tol
+            if far and (tol_far is None or rel > tol_far or phi_fem is None):
                 continue
             m = mac(modes.shape[j], phi_fem[:, k]) if phi_fem is not None else np.nan
-            if phi_fem is not None and not m >= min_mac:
+            if phi_fem is not None and not m >= (min_mac_far if far else min_mac):
                 continue
             score = (m if phi_fem is not None else 0.0) - rel / tol
             if score > best_score:
@@ -1000,7 +1016,8 @@ def identify_sliding(t, y, fs, *, fem_frequency=None, fem_shape=None, methods=("
                                max_damping=opt.max_damping)
             if w == nw // 2:
                 stab_keep[meth] = st
-            idx, macs = _match(st.modes, f_k, p_k, nm, opt.tol_frequency, opt.min_mac)
+            idx, macs = _match(st.modes, f_k, p_k, nm, opt.tol_frequency, opt.min_mac, opt.tol_frequency_far,
+                               opt.min_mac_far)
             for k in range(nm):
                 j = idx[k]
                 if j < 0:

@@ -22,7 +22,8 @@ def stage_modes(mission_path, level1_path, output_path, *, figure_dir, config=No
     """Stage ``identify_modes``: modes 1-3 in sliding windows, Figure 3 and a stabilisation diagram.
 
     Runs :func:`postflight.analysis.modal.identify_modes` with ``window_s = analysis.modal_window``,
-    ``overlap = analysis.modal_overlap``, ``tol_frequency = analysis.modal_tolerance`` (default 0.25)
+    ``overlap = analysis.modal_overlap``, ``tol_frequency_far = analysis.modal_far_tolerance`` (poles beyond 25 % of the FEM
+    frequency match with MAC >= 0.9 up to that distance; absent: none)
     and the accelerometers decimated to about 100 Hz.
     The stabilisation diagram is redrawn for the pitch-plane window whose first-mode
     frequency is identified with the smallest uncertainty (same preprocessing, SSI-COV).
@@ -43,7 +44,7 @@ def stage_modes(mission_path, level1_path, output_path, *, figure_dir, config=No
     """
     an = (load_config() if config is None else config)["analysis"]
     opts = {"window_s": float(an["modal_window"]), "overlap": float(an["modal_overlap"]), "decimate_to": 100.0,
-            "tol_frequency": float(an.get("modal_tolerance", 0.25))}
+            "tol_frequency_far": an.get("modal_far_tolerance")}
     mission = load_mission(mission_path)
     try:
         identify_modes(level1_path, mission_path, output_path, config={"analysis": an}, **opts)

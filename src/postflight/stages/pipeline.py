@@ -81,7 +81,7 @@ def run_analysis(mission_path, telemetry_dir, workdir, *, config_path="config/co
     an = cfg["analysis"]
     identify_modes(l1, mission_path, modes, methods=tuple(modal_methods), window_s=float(an["modal_window"]),
                    overlap=float(an["modal_overlap"]), decimate_to=100.0,
-                   tol_frequency=float(an.get("modal_tolerance", 0.25)))
+                   tol_frequency_far=an.get("modal_far_tolerance"))
     ctx = AnalysisContext(str(mission_path), str(l1), str(traj), str(snd), str(modes), str(cfg_path))
     n = members or 8
     reconstruct(ctx, w / "reconstruction.nc", w / "discrepancy.json", n_members=n)
