@@ -32,6 +32,7 @@ COMMANDS = {
     "hypothesis": "hypothesis",
     "verdict": "verdict",
     "report": "report",
+    "check-report": "report",
     "paper-table": "paper_table",
     "archive": "archive",
     "verify": "archive",

@@ -110,3 +110,21 @@ def test_decide_names_the_most_probable_model_only_when_it_explains_the_flight(b
     else:
         assert variant is None
     assert any("posterior probability" in n for n in results["delay"].notes)
+
+
+def test_a_diverging_ensemble_is_said_to_diverge_never_to_agree():
+    # VV02's delay: the ensemble mean 4 Hz level on LINS 600 times the flight, with a spread so large
+    # that the flight sits at -2 sigma of it; the evidence must read "diverges", with no sigma.
+    from postflight.diagnosis.hypotheses import DIVERGED_FACTOR
+
+    fl = {k: 0.0 for k in FEATURES}
+    hm = np.log(600.0)
+    agree, contra, table = compare(fl, _summary(), _summary({"a4_lins": hm}, std=hm / 2.0), zc=ZC)
+    assert table["a4_lins"]["evidence"] == "contradicts" and table["a4_lins"]["diverges"]
+    assert agree == [] and len(contra) == 1
+    assert contra[0].startswith("diverges: the 4 Hz level on LINS grows to") and "600 times" in contra[0]
+    assert "sigma" not in contra[0]
+    # just below the factor it is judged by its sigma as before (here an agreement at -2.5 sigma)
+    hm = np.log(0.9 * DIVERGED_FACTOR)
+    agree, contra, table = compare(fl, _summary(), _summary({"a4_lins": hm}, std=hm / 2.5), zc=ZC)
+    assert table["a4_lins"]["evidence"] == "agrees" and "diverges" not in table["a4_lins"]

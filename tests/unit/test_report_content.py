@@ -344,8 +344,10 @@ def test_verdict_names_the_cause_extended_model_and_gain(full_report):
     assert gain["extended"]["flight inside the 5-95 % band"] == "0.62"
     assert "Improvement (nominal - extended) / nominal = 26.5 %" in _caption(text, "gain")
     obs = {r["observable"]: r for r in _records(doc, "gain-observables")}
-    assert obs["4 Hz level, estimated rate"]["nominal / flight"] == "0.5"
-    assert obs["4 Hz level, estimated rate"]["extended / flight"] == "1.1"
+    lead = "4 Hz (first bending mode) level on the estimated rate (discrepant)"
+    assert list(obs)[0] == lead    # the discrepant observable leads
+    assert obs[lead]["nominal / flight"] == "0.5"
+    assert obs[lead]["extended / flight"] == "1.1"
     score = obs["misfit score over every feature (capped chi-square)"]
     assert score["nominal / flight"] == "31" and score["extended / flight"] == "4.5"
 
@@ -414,3 +416,68 @@ def test_control_tables_one_row_per_quantity(full_report):
     assert _records(doc, "loop-data")[0]["quantity"] == "rigid closed-loop damping (1)"
     assert _records(doc, "limit-cycles") == [{"time (s)": "10", "frequency (Hz)": "0.23",
                                               "amplitude at the backlash input (deg)": "0.09", "stable (Loeb)": "yes"}]
+
+
+# ----------------------------------------------------------------------------- summary box
+def _summary_items(text):
+    box = re.search(r'<div class="summary" id="summary">(.*?)</div>', text, re.S)
+    assert box, "no summary box"
+    items = {}
+    for dt, dd in re.findall(r"<dt>(.*?)</dt><dd[^>]*>(.*?)</dd>", box.group(1), re.S):
+        items[html.unescape(dt)] = html.unescape(re.sub(r"<[^>]+>", " ", dd))
+    return box.start(), items
+
+
+def test_summary_box_states_observation_verdict_ranges_and_gain(full_report):
+    res, _, _, text = full_report
+    v = json.loads((res / "verdict.json").read_text())
+    start, items = _summary_items(text)
+    assert start < text.index('<nav class="toc">')          # at the top, before the contents
+    assert list(items) == ["Observed", "Verdict", "Outside the foreseen scatter or measured ranges",
+                           "Gain of the extended model"]
+    a4 = v["discrepancy"]["observables"]["a4"]
+    assert f"x{np.exp(a4['log_ratio']):.3g}" in items["Observed"]
+    assert "4 Hz (first bending mode) level on the estimated rate over 15-100 s" in items["Observed"]
+    assert "Strongest bursts at 30 s (pitch)" in items["Observed"]     # spectra.nc, bursts
+    iv = v["interval"]["aeroelastic_wind"]
+    assert items["Verdict"].startswith(f"Explained by meso-scale wind band RMS {iv['median']:.3g} m/s (80 % "
+                                       f"credible {iv['80'][0]:.3g}-{iv['80'][1]:.3g} m/s), posterior probability "
+                                       f"{v['posterior']['aeroelastic_wind']:.2f}")
+    # the fitted wind against the 1.1-1.6 m/s measured on real soundings
+    if iv["median"] > 1.6:
+        assert "above the 1.1-1.6 m/s range (measured on real 1-s radiosondes)" in items[
+            "Outside the foreseen scatter or measured ranges"]
+    assert "the extended model (nominal model + aeroelastic_wind) gives 1.1 of the flight's level" in items[
+        "Gain of the extended model"]
+
+
+def test_a_rigid_band_discrepancy_leads_the_summary_the_fit_and_the_gain(tmp_path):
+    # VV02's case: the late-flight rigid-band TVC level is discrepant, the 4 Hz level is not
+    from postflight.vehicle.mission import load_mission
+    from postflight.reporting.summary import mission_summary
+
+    res, truth = _results(tmp_path)
+    vp = res / "verdict.json"
+    v = json.loads(vp.read_text())
+    obs = v["discrepancy"]["observables"]
+    obs["a4"].update(discrepant=False, log_ratio=0.28)
+    obs["rigid"].update(discrepant=True, log_ratio=2.68, nominal_std=0.4)
+    v["gain"]["observables"] = {"a4": {"feature": "a4_est", "nominal_log_misfit": -0.28, "extended_log_misfit": 0.15},
+                                "rigid": {"feature": "rigid_tvc_tail", "nominal_log_misfit": -2.68,
+                                          "extended_log_misfit": 0.1}}
+    vp.write_text(json.dumps(v))
+    s = mission_summary(res, load_mission(MISSION))
+    assert s.lead == "rigid" and s.lead_ratio == pytest.approx(np.exp(2.68))
+    assert s.observed[0].startswith("The late-flight rigid-band TVC level over 75-114 s")
+    assert "x14.6" in s.observed[0] and "6.3 sigma above it" in s.observed[0]
+    assert s.observed[1].startswith("Within the reconstruction's uncertainty: 4 Hz")
+    assert s.gain[0].startswith("late-flight rigid-band TVC level: the extended model")
+    out = build(MISSION, res, tmp_path / "r.html", truth_path=truth, config_path=CONFIG)
+    text = out.read_text()
+    doc = _parse(out)
+    gain = _records(doc, "gain-observables")
+    assert gain[0]["observable"] == "late-flight rigid-band TVC level (discrepant)"
+    assert gain[0]["nominal / flight"] == f"{np.exp(-2.68):.3g}"
+    assert "discrepant observable(s): late-flight rigid-band TVC level (rigid_tvc_tail)" in text
+    kv = dict(doc.tables["verdict-summary"])
+    assert kv["discrepant: late-flight rigid-band TVC level, flight / nominal"] == f"{np.exp(2.68):.3g}"

@@ -361,5 +361,9 @@ def archive_telemetry_option(wildcards):
 def all_targets():
     out = []
     for m in config["missions"]:
-        out += [f"results/{m}/report.html", f"results/{m}/{m}-archive.tar.gz"]
+        out += [
+            f"results/{m}/report.html",
+            f"results/{m}/report_check.json",
+            f"results/{m}/{m}-archive.tar.gz",
+        ]
     return out + ["results/campaign.html"]

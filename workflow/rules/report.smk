@@ -3,6 +3,7 @@
 
 localrules:
     report,
+    check_report,
     archive,
     campaign,
 
@@ -32,6 +33,25 @@ rule report:
         "postflight --threads {threads} report {input.mission}"
         " --results results/{wildcards.mission} --settings {params.settings:q}"
         " --out {output.html} {params.truth} > {log} 2>&1"
+
+
+rule check_report:
+    input:
+        html="results/{mission}/report.html",
+        code=stage_code("report"),
+    output:
+        check="results/{mission}/report_check.json",
+    log:
+        "logs/{mission}/check_report.log",
+    conda:
+        "../envs/postflight.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    shell:
+        "postflight --threads {threads} check-report {input.html} --out {output.check}"
+        " --screenshot results/{wildcards.mission}/figures/summary.png > {log} 2>&1"
 
 
 rule archive:
@@ -66,6 +86,7 @@ rule campaign:
     input:
         verdicts=expand("results/{mission}/verdict.json", mission=config["missions"]),
         reports=expand("results/{mission}/report.html", mission=config["missions"]),
+        missions=expand(f"{MISSION_DIR}/{{mission}}.yaml", mission=config["missions"]),
         code=stage_code("campaign"),
     output:
         html="results/campaign.html",
@@ -80,4 +101,5 @@ rule campaign:
         mem_mb=1000,
         runtime=5,
     shell:
-        "postflight --threads {threads} campaign {input.verdicts} --out {output.html} > {log} 2>&1"
+        "postflight --threads {threads} campaign {input.verdicts} --missions {input.missions}"
+        " --out {output.html} > {log} 2>&1"

@@ -33,6 +33,7 @@ __all__ = ["HYPOTHESES", "variant_for", "fit_hypothesis", "compare", "ZERO_DAMPI
 
 ZERO_DAMPING = 5e-4  # 1: a fitted structural damping at or below this "needs zero damping"
 MOVE_SIGMA = 2.0  # a hypothesis "moves" a feature when it shifts its mean by more than this many sigma
+DIVERGED_FACTOR = 100.0  # a model level this many times above the flight and the nominal: the ensemble diverges
 Z2_CAP = 25.0  # cap of one feature's z^2 in the misfit score (5 sigma): one wild feature does not rank alone
 REFINE_PASSES = 2  # refinement passes after the grid, each adding 3 values inside the bracket
 REFINE_POINTS = 5  # points of each refinement linspace (its 3 interior ones are simulated)
@@ -111,6 +112,13 @@ def compare(flight: dict, nominal: dict, hyp: dict, *, zc: float, skip=()) -> tu
             score += min(z * z, Z2_CAP)
         if k in skip:
             row["evidence"] = "fitted"
+        elif spec.log and hm - max(f, nm) > np.log(DIVERGED_FACTOR):
+            # a diverging ensemble: its spread is no uncertainty, so no sigma (and never an agreement)
+            row["evidence"] = "contradicts"
+            row["diverges"] = True
+            contra.append(f"diverges: the {spec.label} grows to {_display(k, hm)}, "
+                          f"{float(np.exp(hm - f)):.0f} times the flight's {_display(k, f)} (nominal "
+                          f"{_display(k, nm)})")
         elif not moved:
             row["evidence"] = "none"
         elif abs(z) <= zc:

@@ -31,11 +31,11 @@ from .catalogue import FEATURES, HYPOTHESES, PRIMARY
 from .hypotheses import compare, variant_for
 from .inference import (Ensemble, Inference, hypothesis_files, infer, inference_inputs_dataset, likelihood_members,
                         load_ensembles, pair_axes, pairs_to_test)
-from .reconstruct import (AnalysisContext, Variant, discrepancy, envelope_dataset, member_envelopes,
-                          read_envelopes, read_summary, summarise)
+from .reconstruct import (AnalysisContext, Variant, discrepancy, envelope_dataset, member_envelopes, member_matrix,
+                          read_envelopes, read_members, read_summary, summarise)
 from .results import HypothesisResult, Verdict, read_hypothesis
 
-__all__ = ["decide", "gain", "observable_gain", "run_verdict", "simulate_pairs"]
+__all__ = ["decide", "gain", "observable_gain", "primary_levels", "run_verdict", "simulate_pairs"]
 
 log = logging.getLogger(__name__)
 
@@ -93,6 +93,44 @@ def gain(flight: dict, feats_nominal, feats_extended, window) -> dict:
                       f"{window[0]:g}-{window[1]:g} s, both planes",
             "nominal": nom, "extended": ext, "improvement": (nom - ext) / nom if nom > 0 else 0.0,
             "coverage_nominal": nom_in, "coverage_extended": ext_in}
+
+
+def primary_levels(flight: dict, nominal_members: np.ndarray, extended_members: np.ndarray) -> xr.Dataset:
+    """Each primary observable's level in flight and in every member of the nominal and extended ensembles.
+
+    The report's verdict figure shows the discrepant observable with these (a member that
+    diverged keeps its value, so that the figure can show it as diverged).
+
+    Parameters
+    ----------
+    flight : dict
+        The flight's features in comparison space (log levels).
+    nominal_members, extended_members : ndarray (member, feature)
+        Comparison-space features of each member, features in catalogue order
+        (:func:`~postflight.diagnosis.reconstruct.member_matrix`).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``primary_flight`` (observable), ``primary_nominal_members`` (observable, nominal_member),
+        ``primary_extended_members`` (observable, extended_member): natural logs of the levels
+        in the feature's unit (attribute ``feature_units``, one per observable).
+    """
+    names = list(FEATURES)
+    obs = list(PRIMARY)
+    cols = [names.index(PRIMARY[o]) for o in obs]
+    units = json.dumps({o: FEATURES[PRIMARY[o]].unit for o in obs})
+    attrs = {"units": "1", "feature_units": units}
+    return xr.Dataset(
+        {"primary_flight": (("observable",), [float(flight[PRIMARY[o]]) for o in obs],
+                            {**attrs, "long_name": "flight level of each primary observable (natural log)"}),
+         "primary_nominal_members": (("observable", "nominal_member"), np.asarray(nominal_members, float)[:, cols].T,
+                                     {**attrs, "long_name": "nominal ensemble, each member (natural log)"}),
+         "primary_extended_members": (("observable", "extended_member"),
+                                      np.asarray(extended_members, float)[:, cols].T,
+                                      {**attrs, "long_name": "extended ensemble, each member (natural log)"})},
+        coords={"observable": ("observable", obs, {"units": "1", "long_name": "primary observable",
+                                                   "features": json.dumps(PRIMARY)})})
 
 
 def observable_gain(ctx: AnalysisContext, flight: dict, nominal: dict, extended: dict) -> dict:
@@ -353,7 +391,8 @@ def run_verdict(ctx: AnalysisContext, hypothesis_paths, reconstruction, out_json
     write_json(verdict.to_json(), out_json)
     inputs = [ctx.mission_path, ctx.level1_path, ctx.trajectory_path, ctx.sounding_path, str(recon)] + list(hypothesis_paths)
     env = envelope_dataset(ctx.flight, {"nominal": nominal_env, "extended": ext_feats})
-    env = xr.merge([env, _elastic_rates(ctx, ext_ds.isel(case=0))])
+    env = xr.merge([env, _elastic_rates(ctx, ext_ds.isel(case=0)),
+                    primary_levels(fl, read_members(recon, "model", "nominal"), member_matrix(ext_feats))])
     env.attrs["verdict"] = json.dumps({"cause": verdict.cause, "summary": verdict.summary})
     write_dataset(env, extended_nc, title=f"{ctx.mission.name} flight vs nominal vs extended model",
                   source="postflight verdict", config=ctx.config, inputs=inputs)

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 from pathlib import Path
 
 from ..errors import ConfigError
 from .report import Link, Report
+from .summary import discrepant_observables, mission_summary, observable_name
 
 __all__ = ["read_verdict", "campaign_rows", "write_campaign"]
 
@@ -68,6 +70,10 @@ def read_verdict(path) -> dict:
     return v
 
 
+def _anchor(name: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_" else "-" for c in name)
+
+
 def _cause_text(v: dict) -> str:
     if v["cause"]:
         return ", ".join(v["cause"])
@@ -85,17 +91,35 @@ def campaign_rows(verdicts: list[dict]) -> list[dict]:
     Returns
     -------
     list of dict
-        Keys ``mission``, ``discrepancy_ratio`` (flight over nominal 4 Hz peak, 1),
-        ``cause`` (plain words), ``gain_metric``, ``gain_nominal``, ``gain_extended``,
-        ``gain_improvement``.
+        Keys ``mission``, ``discrepant_observable`` (the discrepant primary observable farthest
+        from the reconstruction, in words), ``discrepancy_ratio`` (its flight over nominal level;
+        the 4 Hz peak ratio when nothing is discrepant), ``cause`` (plain words), ``posterior``
+        (of the named cause), ``nominal_over_flight`` and ``extended_over_flight`` (that
+        observable's level in the two models over the flight's), ``gain_oos_nats`` (out-of-sample
+        gain against the nominal model), and the 4 Hz envelope metric ``gain_metric``,
+        ``gain_nominal``, ``gain_extended``, ``gain_improvement``.
     """
     rows = []
     for v in sorted(verdicts, key=lambda v: v["mission"]):
         gain = v.get("gain") or {}
+        obs = v["discrepancy"].get("observables") or {}
+        lead = discrepant_observables(obs)
+        if lead:
+            ratio = math.exp(float(obs[lead[0]]["log_ratio"]))
+            lead_text = observable_name(lead[0])
+        else:  # nothing discrepant (or a verdict without observables): the 4 Hz ratio
+            ratio = float(v["discrepancy"]["ratio"])
+            lead_text = "none" if obs else "4 Hz level (no per-observable discrepancy in this verdict)"
+        og = (gain.get("observables") or {}).get(lead[0]) if lead else None
         rows.append({
             "mission": v["mission"],
-            "discrepancy_ratio": float(v["discrepancy"]["ratio"]),
+            "discrepant_observable": lead_text,
+            "discrepancy_ratio": ratio,
             "cause": _cause_text(v),
+            "posterior": (v.get("posterior") or {}).get("+".join(sorted(v["cause"]))) if v["cause"] else None,
+            "nominal_over_flight": math.exp(og["nominal_log_misfit"]) if og else None,
+            "extended_over_flight": math.exp(og["extended_log_misfit"]) if og else None,
+            "gain_oos_nats": (gain.get("out_of_sample") or {}).get("gain_vs_nominal"),
             "gain_metric": gain.get("metric"),
             "gain_nominal": gain.get("nominal"),
             "gain_extended": gain.get("extended"),
@@ -104,7 +128,8 @@ def campaign_rows(verdicts: list[dict]) -> list[dict]:
     return rows
 
 
-def write_campaign(verdict_paths: list, out_html, *, title: str = "postflight campaign summary") -> Path:
+def write_campaign(verdict_paths: list, out_html, *, title: str = "postflight campaign summary",
+                   missions=None) -> Path:
     """Write the campaign summary HTML from several ``verdict.json`` files.
 
     Parameters
@@ -116,6 +141,9 @@ def write_campaign(verdict_paths: list, out_html, *, title: str = "postflight ca
         to each mission's ``report.html`` next to its verdict (relative path).
     title : str
         Document title.
+    missions : list of path-like, optional
+        Mission files; a mission's file gives its summary the analysis windows and the
+        sources of the foreseen ranges (:func:`postflight.reporting.summary.mission_summary`).
 
     Returns
     -------
@@ -143,17 +171,33 @@ def write_campaign(verdict_paths: list, out_html, *, title: str = "postflight ca
         report = where[r["mission"]].resolve().parent / "report.html"
         r["report"] = Link("report", Path(os.path.relpath(report, base)).as_posix())
 
+    loaded = {}
+    for mp in missions or ():
+        from ..vehicle.mission import load_mission
+
+        m = load_mission(mp)
+        loaded[m.name] = m
     rep = Report(title, subtitle=f"{len(rows)} missions")
     s = rep.section("summary", "Summary")
-    s.paragraph("One row per mission: the ratio of the flight's first-mode band peak to the nominal "
-                "reconstruction's, the cause named by the verdict, and the gain of the extended model "
-                "on the verdict's metric.")
-    s.table(rows, columns=["mission", "discrepancy_ratio", "cause", "gain_metric", "gain_nominal",
-                           "gain_extended", "gain_improvement", "report"],
-            headers={"discrepancy_ratio": "discrepancy (flight/nominal)", "gain_metric": "gain metric",
-                     "gain_nominal": "nominal", "gain_extended": "extended",
-                     "gain_improvement": "improvement"},
-            caption="Discrepancy, cause and gain per mission", id="campaign-summary", fmt=".3g")
+    s.paragraph("One row per mission: the discrepant observable farthest from the nominal reconstruction and its "
+                "flight / nominal ratio, the cause named by the verdict with its posterior probability, that "
+                "observable's level in the nominal and the extended model over the flight's (1 is a perfect match), "
+                "and the out-of-sample gain of the extended model; then the 4 Hz envelope metric of the gain.")
+    s.table(rows, columns=["mission", "discrepant_observable", "discrepancy_ratio", "cause", "posterior",
+                           "nominal_over_flight", "extended_over_flight", "gain_oos_nats", "gain_improvement",
+                           "report"],
+            headers={"discrepant_observable": "discrepant observable", "discrepancy_ratio": "flight / nominal",
+                     "posterior": "posterior probability", "nominal_over_flight": "nominal / flight",
+                     "extended_over_flight": "extended / flight", "gain_oos_nats": "out-of-sample gain (nats)",
+                     "gain_improvement": "4 Hz envelope error reduction"},
+            caption="Discrepancy, cause and gain per mission (verdict.json)", id="campaign-summary", fmt=".3g")
+    for v in sorted(verdicts, key=lambda v: v["mission"]):
+        res = where[v["mission"]].parent
+        sm = mission_summary(res, loaded.get(v["mission"]), verdict=v)
+        sec = rep.section(f"mission-{_anchor(v['mission'])}", f"{v['mission']}")
+        sec.bullets([f"Observed: {x}" for x in sm.observed] + [f"Verdict: {sm.verdict}"]
+                    + [f"Outside the foreseen scatter or measured ranges: {x}" for x in sm.out_of_range]
+                    + [f"Gain: {x}" for x in sm.gain])
 
     names = sorted({h for v in verdicts for h in v["hypotheses"]})
     h = rep.section("hypotheses", "Hypothesis status per mission")

@@ -92,7 +92,7 @@ body { font-family: "DejaVu Sans", Helvetica, Arial, sans-serif; color: var(--fg
 header h1 { margin-bottom: .2rem; }
 header p.subtitle { color: var(--muted); margin-top: 0; }
 nav.toc { border: 1px solid var(--line); padding: .5rem 1rem; margin: 1rem 0 2rem 0; }
-nav.toc ol { margin: .2rem 0; padding-left: 1.2rem; list-style: none; }
+nav.toc ol { margin: .2rem 0; padding-left: 1.2rem; list-style: none; columns: 2; }
 nav.toc a { color: var(--accent); text-decoration: none; }
 section { margin-bottom: 2.5rem; }
 h2 { border-bottom: 2px solid var(--accent); padding-bottom: .2rem; color: var(--accent); }
@@ -113,6 +113,12 @@ div.note { background: var(--notebg); border-left: 4px solid var(--accent); padd
 div.warning { background: var(--warnbg); border-left: 4px solid var(--warn); padding: .5rem .8rem;
               margin: .8rem 0; }
 p.empty { color: var(--muted); font-style: italic; }
+div.summary { border: 2px solid var(--accent); background: var(--notebg); padding: .6rem 1rem; margin: 1rem 0; }
+div.summary h2 { margin-top: .2rem; }
+div.summary dt { font-weight: bold; margin-top: .5rem; }
+div.summary dd { margin-left: 1.2rem; }
+div.summary dd.flag { color: var(--warn); }
+div.summary ul { margin: .2rem 0; padding-left: 1.2rem; }
 footer { color: var(--muted); font-size: .8rem; border-top: 1px solid var(--line); padding-top: .5rem; }
 @media print {
   body { max-width: none; padding: 0; font-size: 10.5pt; }
@@ -520,6 +526,40 @@ class Report:
         self.footer = footer
         self._sections: dict[str, Section] = {}
         self._figure_ids: list[str] = []
+        self._summary: list[tuple[str, list[str], bool]] = []
+
+    def summary(self, heading: str, items, *, flag: bool = False) -> "Report":
+        """Add an entry to the summary box shown above the table of contents.
+
+        Parameters
+        ----------
+        heading : str
+            The entry's term ("Observed", "Verdict", ...), escaped.
+        items : str or iterable of str
+            One sentence, or several (a list), escaped.
+        flag : bool
+            Highlight the entry (findings outside their ranges).
+
+        Returns
+        -------
+        Report
+            ``self``, so calls chain.
+        """
+        items = [items] if isinstance(items, str) else [str(i) for i in items]
+        self._summary.append((str(heading), items, bool(flag)))
+        return self
+
+    def _summary_html(self) -> str:
+        if not self._summary:
+            return ""
+        out = ['<div class="summary" id="summary"><h2>Summary</h2><dl>']
+        for heading, items, flag in self._summary:
+            cls = ' class="flag"' if flag else ""
+            body = (_esc(items[0]) if len(items) == 1 else
+                    "<ul>" + "".join(f"<li>{_esc(i)}</li>" for i in items) + "</ul>") if items else "&#8212;"
+            out.append(f"<dt>{_esc(heading)}</dt><dd{cls}>{body}</dd>")
+        out.append("</dl></div>")
+        return "".join(out)
 
     def section(self, id: str, title: str | None = None) -> Section:
         """Return the section ``id``, creating it (appended, with ``title``) if new.
@@ -613,6 +653,7 @@ class Report:
             f"<header><h1>{_esc(self.title)}</h1>"
             + (f'<p class="subtitle">{_esc(self.subtitle)}</p>' if self.subtitle else "")
             + "</header>",
+            self._summary_html(),
             f'<nav class="toc"><strong>Contents</strong><ol>{toc}</ol></nav>',
             "<main>",
             *[s.to_html() for s in self.sections],

@@ -21,6 +21,7 @@ from ..diagnosis.results import HypothesisResult, Verdict, read_hypothesis, read
 from ..errors import ConfigError
 from ..provenance import read_group
 from .paper_table import NOT_APPLICABLE, NOT_COMPUTED, OUTSIDE, WITHIN, paper_rows
+from .summary import discrepant_observables, mission_summary, observable_name
 
 __all__ = ["NOT_AVAILABLE", "build"]
 
@@ -350,20 +351,56 @@ def _modal_section(rep, mission, res: Path) -> None:
     _figure(rep, "stabilisation", res / "figures" / "stabilisation.png", "identify_modes")
 
 
-_MARGINS = ("gm_low_db", "pm_rigid_deg", "delay_margin_s", "gm_high_db", "pm_mode1_deg", "gm_mode1_db", "gm_mode2_db",
-            "gm_mode3_db", "spectral_radius")
+_MARGINS = ("gm_low_db", "pm_rigid_deg", "delay_margin_s", "gm_high_db", "pm_mode1_deg", "gm_mode1_db",
+            "spectral_radius")
+#: Margins shown elsewhere (per upper mode) or superseded: max|L| at an upper mode's aliased frequency reads the
+#: first mode's or the rigid loop's gain when the mode aliases next to them (mode 3 at 0.33 Hz, 70 s).
+_NOT_IN_TABLE = ("gm_mode2_db", "gm_mode3_db")
 
 
-def _time_table(s, names, tdim="time") -> list:
+def _time_labels(s, res: Path) -> list:
+    """Column labels of the analysis instants, the transonic and max-q instants named (stability.nc attributes)."""
+    events = {}
+    for key, name in (("transonic_time", "Mach 1"), ("max_q_time", "max-q")):
+        if key in s.attrs:
+            events[name] = float(s.attrs[key])
+    out = []
+    for t in s["time"].values.astype(float):
+        named = [n for n, te in events.items() if abs(t - te) < 0.05]
+        out.append(f"t = {t:g} s" + (f" ({', '.join(named)})" if named else ""))
+    return out
+
+
+def _time_table(s, names, tdim="time", labels=None) -> list:
     """One row per quantity (its long name and units), one column per analysis time."""
-    times = [f"t = {float(t):g} s" for t in s[tdim].values]
+    times = labels or [f"t = {float(t):g} s" for t in s[tdim].values]
     rows = []
     for n in names:
         da = s[n]
         label = f"{da.attrs.get('long_name', n)} ({_unit_text(da.attrs.get('units')) or '1'})"
         for p in (da["plane"].values if "plane" in da.dims else [None]):
             v = da.sel(plane=p).values if p is not None else da.values
-            rows.append({"quantity": label + (f", {p}" if p is not None else ""), **dict(zip(times, map(float, v)))})
+            if n == "spectral_radius":  # 0.99991 must not print as 1
+                vals = [f"{float(x):.5f}" for x in v]
+            else:
+                vals = list(map(float, v))
+            rows.append({"quantity": label + (f", {p}" if p is not None else ""), **dict(zip(times, vals))})
+    return rows
+
+
+def _upper_mode_rows(s, labels) -> list:
+    """Gain stabilisation of each upper mode (the requirement's quantity) and the frequency the sampled loop sees it at."""
+    rows = []
+    if "mode_gain_margin_db" not in s:
+        return rows
+    for k in s["upper_mode"].values:
+        g = s["mode_gain_margin_db"].sel(upper_mode=k).values
+        rows.append({"quantity": f"mode {int(k)} gain stabilisation, min 20 log10(|1 + L0| / |L - L0|) (dB; "
+                                 "requirement >= 6)", **dict(zip(labels, map(float, g)))})
+        if "mode_aliased_frequency" in s:
+            f = s["mode_aliased_frequency"].sel(upper_mode=k).values
+            rows.append({"quantity": f"mode {int(k)} frequency seen by the 25 Hz loop (aliased) (Hz)",
+                         **dict(zip(labels, map(float, f)))})
     return rows
 
 
@@ -379,13 +416,17 @@ def _control_section(rep, res: Path) -> None:
         scalar = [n for n in s.data_vars if set(s[n].dims) <= {"time", "plane"} and "time" in s[n].dims
                   and np.issubdtype(s[n].dtype, np.number)]
         margins = [n for n in _MARGINS if n in scalar]
-        other = [n for n in scalar if n not in margins]
+        other = [n for n in scalar if n not in margins and n not in _NOT_IN_TABLE]
+        labels = _time_labels(s, res)
         if margins:
-            sec.table(_time_table(s, margins), caption="Stability margins of the frozen-time TVC loop vs flight time "
-                                                       "(stability.nc)", id="margins", fmt=".3g")
+            sec.table(_time_table(s, margins, labels=labels) + _upper_mode_rows(s, labels),
+                      caption="Stability margins of the frozen-time TVC loop vs flight time (stability.nc). The upper "
+                              "modes' rows are their gain stabilisation, the quantity of Figure "
+                              "'margins vs time' and of the >= 6 dB requirement; L0 is the loop without the mode",
+                      id="margins", fmt=".3g")
         if other:
-            sec.table(_time_table(s, other), caption="Rigid and first-mode closed-loop data vs flight time "
-                                                     "(stability.nc)", id="loop-data", fmt=".3g")
+            sec.table(_time_table(s, other, labels=labels), caption="Rigid and first-mode closed-loop data vs flight "
+                                                                    "time (stability.nc)", id="loop-data", fmt=".3g")
         if "limit_cycle_frequency" in s:
             f = s["limit_cycle_frequency"].values
             rows = []
@@ -562,45 +603,146 @@ def _hypotheses_section(rep, res: Path, verdict, window) -> dict:
                             "value inside it), reproduction of the discrepancy, status with its reasons, consequences "
                             "that agree with or contradict the flight (hypotheses/*.json; status from verdict.json)",
               id="hypothesis-table", fmt=".3g")
-    _fit_figure(sec, final, window)
+    _fit_figure(sec, final, window, _lead_observables(verdict))
     _evidence_matrix(sec, hyps)
     return final
 
 
-def _fit_figure(sec, hyps: dict, window) -> None:
-    """The fit of each hypothesis: 4 Hz level of the model vs its parameter, against the flight's."""
+#: A model level more than this factor beyond the flight and the nominal is drawn at the axis edge as diverged.
+_DIVERGED_FACTOR = 1e3
+
+
+def _clip_axis(a, values, refs):
+    """Log y-limits around the physical range (the references, the finite values below the divergence
+    factor); returns the mask of the values beyond it, which the caller draws at the edge."""
+    refs = [r for r in refs if np.isfinite(r) and r > 0]
+    top = max(refs) * _DIVERGED_FACTOR if refs else np.inf
+    bot = min(refs) / _DIVERGED_FACTOR if refs else 0.0
+    v = np.asarray(values, float)
+    inside = v[np.isfinite(v) & (v <= top) & (v >= bot)]
+    lo = min([*refs, *inside]) if (refs or inside.size) else 1e-3
+    hi = max([*refs, *inside]) if (refs or inside.size) else 1.0
+    a.set_ylim(lo / 2.0, hi * 2.0)
+    return np.isfinite(v) & (v > top)
+
+
+def _lead_observables(verdict) -> list[str]:
+    """The observables the verdict's sections follow: the discrepant ones, the lead first (else the 4 Hz level)."""
+    disc = (verdict.discrepancy or {}).get("observables") if verdict is not None else None
+    return discrepant_observables(disc or {}) or ["a4"]
+
+
+def _fit_figure(sec, hyps: dict, window, observables=("a4",)) -> None:
+    """The fit of each hypothesis: each discrepant observable of the model vs its parameter, against the flight's.
+
+    One row of panels per observable (the discrepant ones, the lead first); a model level more
+    than :data:`_DIVERGED_FACTOR` beyond the flight is drawn as a triangle at the top edge and
+    counted as diverged, never folded into the axis.
+    """
     plt = _plt()
-    names = [h for h in hyps if "a4" in hyps[h].grid]
-    if not names:
+    from ..diagnosis.catalogue import PRIMARY
+
+    observables = [o for o in observables if o in PRIMARY]
+    names = [h for h in hyps if all(o in hyps[h].grid for o in observables)]
+    if not names or not observables:
         return
     ncol = 3
-    nrow = int(np.ceil(len(names) / ncol))
-    fig, ax = plt.subplots(nrow, ncol, figsize=(9.0, 2.7 * nrow), squeeze=False)
-    for a, h in zip(ax.flat, names):
-        d = hyps[h]
-        g = d.grid
-        x = np.asarray(g["values"], float)
-        y = np.exp(np.asarray(g["a4"], float))
-        a.semilogy(x, y, "o-", ms=3, lw=0.8, color="tab:blue", label="model (ensemble mean)")
-        fl = d.evidence.get("a4_est", {})
-        if "flight" in fl:
-            a.axhline(np.exp(fl["flight"]), color="k", lw=0.8, label="flight")
-        if "nominal" in fl:
-            a.axhline(np.exp(fl["nominal"]), color="tab:blue", ls=":", lw=0.8, label="nominal")
-        if d.estimate is not None:
-            a.axvline(d.estimate, color="tab:red", ls="--", lw=0.8, label="fitted value")
-        a.set_title(f"{h} ({d.status})", fontsize="small")
-        a.set_xlabel(f"{d.parameter} ({_unit_text(d.unit) or '1'})", fontsize="small")
-        a.tick_params(labelsize="x-small")
-        a.grid(alpha=0.3, which="both")
-    for a in list(ax.flat)[len(names):]:
-        a.set_visible(False)
-    ax[0, 0].set_ylabel("4 Hz level a4 (deg/s)", fontsize="small")
-    ax[0, 0].legend(fontsize="xx-small")
+    nrow_h = int(np.ceil(len(names) / ncol))
+    fig, ax = plt.subplots(nrow_h * len(observables), ncol, figsize=(9.0, 2.8 * nrow_h * len(observables)),
+                           squeeze=False)
+    for k, obs in enumerate(observables):
+        feat = PRIMARY[obs]
+        unit = FEATURES[feat].unit
+        block = ax[k * nrow_h:(k + 1) * nrow_h]
+        for a, h in zip(block.flat, names):
+            d = hyps[h]
+            g = d.grid
+            x = np.asarray(g["values"], float)
+            y = np.exp(np.asarray(g[obs], float))
+            fl = d.evidence.get(feat, {})
+            refs = [np.exp(fl[r]) for r in ("flight", "nominal") if r in fl]
+            div = _clip_axis(a, y, refs)
+            a.semilogy(np.where(div, np.nan, x), np.where(div, np.nan, y), "o-", ms=3, lw=0.8, color="tab:blue",
+                       label="model (ensemble mean)")
+            if div.any():
+                a.plot(x[div], np.full(div.sum(), a.get_ylim()[1]), "^", color="tab:purple", ms=6, clip_on=False,
+                       label=f"diverged (> {_DIVERGED_FACTOR:.0e} x the flight)")
+            if "flight" in fl:
+                a.axhline(np.exp(fl["flight"]), color="k", lw=1.0, label="flight")
+            if "nominal" in fl:
+                a.axhline(np.exp(fl["nominal"]), color="tab:blue", ls=":", lw=1.0, label="nominal")
+            if d.estimate is not None:
+                a.axvline(d.estimate, color="tab:red", ls="--", lw=1.0, label="grid fit")
+            a.set_title(f"{h} ({d.status})" + (f": {int(div.sum())} grid points diverge" if div.any() else ""),
+                        fontsize=9)
+            a.set_xlabel(f"{d.parameter} ({_unit_text(d.unit) or '1'})", fontsize=9)
+            a.tick_params(labelsize=8)
+            a.grid(alpha=0.3, which="both")
+        for a in list(block.flat)[len(names):]:
+            a.set_visible(False)
+        block[0, 0].set_ylabel(f"{_label(feat)} ({unit})", fontsize=9)
+    handles, labels = [], []
+    for a in ax.flat:
+        for hd, lb in zip(*a.get_legend_handles_labels()):
+            if lb not in labels:
+                handles.append(hd)
+                labels.append(lb)
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 5), fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0.06 / len(observables), 1, 1))
+    words = "; ".join(f"{observable_name(o)} ({PRIMARY[o]})" for o in observables)
+    sec.figure(fig, "Fit of each hypothesis to the discrepant observable(s): " + words + ", simulated over the "
+                    "parameter grid (ensemble mean), against the flight's level and the nominal reconstruction's; "
+                    "the dashed line is the grid fit. A grid point whose level diverges (more than "
+                    f"{_DIVERGED_FACTOR:.0e} times the flight) is a triangle on the top edge, not part of the axis "
+                    "(hypotheses/*.json, grid).", id="hypothesis-fits")
+    plt.close(fig)
+
+
+def _levels_figure(sec, ep: Path, observables) -> None:
+    """The discrepant observable(s): the flight against every member of the nominal and the extended ensembles."""
+    with xr.open_dataset(ep) as e:
+        if "primary_flight" not in e:
+            sec.warning(f"{ep.name}: no primary_flight (written by an earlier version): rerun the verdict to draw the "
+                        "discrepant observable against the extended model.")
+            return
+        e = e.load()
+    units = json.loads(e["primary_flight"].attrs.get("feature_units", "{}"))
+    obs_all = [str(o) for o in e["observable"].values]
+    observables = [o for o in observables if o in obs_all] or obs_all
+    plt = _plt()
+    fig, ax = plt.subplots(1, len(observables), figsize=(4.6 * len(observables), 3.2), squeeze=False)
+    for a, o in zip(ax[0], observables):
+        fl = float(np.exp(e["primary_flight"].sel(observable=o)))
+        groups = [("nominal", np.exp(e["primary_nominal_members"].sel(observable=o).values), "tab:blue"),
+                  ("extended", np.exp(e["primary_extended_members"].sel(observable=o).values), "tab:orange")]
+        allv = np.concatenate([g[1] for g in groups])
+        div = _clip_axis(a, allv, [fl, float(np.median(groups[0][1]))])
+        top = a.get_ylim()[1]
+        rng = np.random.default_rng(0)  # fixed jitter: the figure is the same on every run
+        for i, (name, v, c) in enumerate(groups):
+            d = np.isfinite(v) & (v > fl * _DIVERGED_FACTOR)
+            xj = i + rng.uniform(-0.15, 0.15, v.size)
+            a.semilogy(xj[~d], v[~d], "o", color=c, ms=5, alpha=0.8, label=f"{name} ensemble members")
+            if d.any():
+                a.plot(xj[d], np.full(d.sum(), top), "^", color="tab:purple", ms=7, clip_on=False)
+                a.annotate(f"{int(d.sum())} diverged", (i, top), xytext=(0, -14), textcoords="offset points",
+                           ha="center", fontsize=9, color="tab:purple")
+            a.hlines(np.median(v[~d]) if (~d).any() else np.nan, i - 0.3, i + 0.3, color=c, lw=2)
+        a.axhline(fl, color="k", lw=1.2, label="flight")
+        a.set_xticks([0, 1], ["nominal", "extended"], fontsize=9)
+        a.set_xlim(-0.6, 1.6)
+        a.set_title(observable_name(o), fontsize=9)
+        a.set_ylabel(f"level ({units.get(o, '')})", fontsize=9)
+        a.tick_params(labelsize=8)
+        a.grid(alpha=0.3, which="both", axis="y")
+        del div
+    ax[0, 0].legend(fontsize=8, loc="best")
     fig.tight_layout()
-    sec.figure(fig, "Fit of each hypothesis: the 4 Hz level of the estimated rate (98th percentile of the first-mode "
-                    f"envelope, {window[0]:g}-{window[1]:g} s) simulated over the parameter grid, against the flight's "
-                    "level; the dashed line is the fitted value (hypotheses/*.json, grid).", id="hypothesis-fits")
+    sec.figure(fig, "The discrepant observable(s) in flight (black line) against each member of the nominal "
+                    "reconstruction and of the extended model (nominal plus the named cause at its posterior median); "
+                    "bars are the ensemble medians; a member more than "
+                    f"{_DIVERGED_FACTOR:.0e} times the flight is shown as diverged on the top edge (extended.nc, "
+                    "primary_*).", id="verdict-levels")
     plt.close(fig)
 
 
@@ -682,17 +824,20 @@ def _verdict_section(rep, res: Path, hyps: dict, v: Verdict | None, window) -> N
     if stale:
         sec.warning(f"verdict.json does not match hypotheses/*.json for {', '.join(stale)}: it comes from an earlier "
                     "run; rerun the verdict.")
-    sec.key_values({
-        "summary (verdict.json)": v.summary,
+    lead = _lead_observables(v)
+    kv = {"summary (verdict.json)": v.summary}
+    for o in lead:
+        d = (disc.get("observables") or {}).get(o)
+        if d:
+            kv[f"discrepant: {observable_name(o)}, flight / nominal"] = float(np.exp(d["log_ratio"]))
+    kv.update({
+        "discrepant observables": [observable_name(o) for o, d in (disc.get("observables") or {}).items()
+                                   if d.get("discrepant")] or ["none"],
         "first-mode band (Hz)": disc.get("band_hz"),
-        "4 Hz level, flight (deg/s)": disc.get("flight_peak_deg_s"),
-        "4 Hz level, nominal (deg/s)": disc.get("nominal_peak_deg_s"),
-        "flight / nominal": disc.get("ratio"),
-        "discrepant observables": [o for o, d in (disc.get("observables") or {}).items() if d.get("discrepant")]
-        or ["none"],
         "retained": [h for h, d in vh.items() if d["status"] == "retained"] or ["none"],
         "discarded": [h for h, d in vh.items() if d["status"] != "retained"] or ["none"],
-    }, caption="Verdict (verdict.json)", id="verdict-summary", fmt=".3g")
+    })
+    sec.key_values(kv, caption="Verdict (verdict.json)", id="verdict-summary", fmt=".3g")
     if ext:
         rows = [{"hypothesis": h, "parameter": p, "value": _value(x, vh[h]["unit"] if h in vh else None)}
                 for h, params in ext.items() for p, x in params.items()]
@@ -702,6 +847,7 @@ def _verdict_section(rep, res: Path, hyps: dict, v: Verdict | None, window) -> N
         sec.paragraph("Extended model: no cause retained, so the extended model is the nominal model itself.")
     ep = res / "extended.nc"
     if ep.is_file():
+        _levels_figure(sec, ep, lead)
         with xr.open_dataset(ep) as e:
             if "extended_envelope_median" in e and "flight_envelope" in e:
                 plt = _plt()
@@ -715,24 +861,45 @@ def _verdict_section(rep, res: Path, hyps: dict, v: Verdict | None, window) -> N
         _missing(sec, "verdict (extended model)", ep)
     g = v.gain
     if isinstance(g, dict):
+        if isinstance(g.get("observables"), dict):
+            order = lead + [o for o in g["observables"] if o not in lead]
+            rows = [{"observable": observable_name(o) + (" (discrepant)" if o in lead and o in
+                                                        [k for k, d in (disc.get("observables") or {}).items()
+                                                         if d.get("discrepant")] else ""),
+                     "nominal / flight": float(np.exp(g["observables"][o]["nominal_log_misfit"])),
+                     "extended / flight": float(np.exp(g["observables"][o]["extended_log_misfit"]))}
+                    for o in order if o in g["observables"]]
+            rows.append({"observable": "misfit score over every feature (capped chi-square)",
+                         "nominal / flight": g.get("misfit_score_nominal"),
+                         "extended / flight": g.get("misfit_score_extended")})
+            sec.table(rows, caption="Gain on each primary observable, the discrepant one(s) first (model level over "
+                                    "flight level; 1 is a perfect match) and on the misfit score over every feature "
+                                    "(lower is better; verdict.json, gain)", id="gain-observables", fmt=".3g")
+        oos = g.get("out_of_sample") or {}
+        if "gain_vs_nominal" in oos:
+            sec.key_values({"extended model": oos.get("extended_model"),
+                            "log score, extended (nats)": oos.get("extended"),
+                            "log score, nominal (nats)": oos.get("nominal"),
+                            "log score, flexible null (nats)": oos.get("flexible_null"),
+                            "gain vs nominal (nats)": oos.get("gain_vs_nominal"),
+                            "gain vs flexible null (nats)": oos.get("gain_vs_flexible_null")},
+                           caption="Out-of-sample gain: each feature predicted by the model fitted to the other "
+                                   "features, summed log predictive density (verdict.json, gain.out_of_sample; "
+                                   "docs/verdict.md)", id="gain-out-of-sample", fmt=".3g")
         rows = [{"model": "nominal", "envelope error": g.get("nominal"),
                  "flight inside the 5-95 % band": g.get("coverage_nominal")},
                 {"model": "extended", "envelope error": g.get("extended"),
                  "flight inside the 5-95 % band": g.get("coverage_extended")}]
-        sec.table(rows, caption=f"Gain of the extended model. Envelope error: {g.get('metric', '')}. Improvement "
-                                f"(nominal - extended) / nominal = {100 * float(g.get('improvement', np.nan)):.1f} %",
+        sec.table(rows, caption=f"4 Hz envelope gain of the extended model (the time history of Figure "
+                                f"{_figure_number(rep, 'extended')}). Envelope error: {g.get('metric', '')}. "
+                                f"Improvement (nominal - extended) / nominal = "
+                                f"{100 * float(g.get('improvement', np.nan)):.1f} %",
                   id="gain", fmt=".3g")
-        if isinstance(g.get("observables"), dict):
-            rows = [{"observable": _label(o.get("feature")),
-                     "nominal / flight": float(np.exp(o["nominal_log_misfit"])),
-                     "extended / flight": float(np.exp(o["extended_log_misfit"]))}
-                    for o in g["observables"].values()]
-            rows.append({"observable": "misfit score over every feature (capped chi-square)",
-                         "nominal / flight": g.get("misfit_score_nominal"),
-                         "extended / flight": g.get("misfit_score_extended")})
-            sec.table(rows, caption="Gain on each primary observable (model level over flight level; 1 is a perfect "
-                                    "match) and on the misfit score over every feature (lower is better)",
-                      id="gain-observables", fmt=".3g")
+
+
+def _figure_number(rep, fig_id: str) -> str:
+    ids = rep.figure_ids
+    return str(ids.index(fig_id) + 1) if fig_id in ids else "-"
 
 
 #: Hypothesis -> (its parameter's truth value in the scenario's ``draws``: key, index or None).
@@ -869,6 +1036,21 @@ def _paper_section(rep, mission, res: Path, truth_path) -> None:
                       "docs/control.md (the backlash limit cycle).")
 
 
+def _summary_box(rep, res: Path, mission, have_verdict: bool) -> None:
+    """The box at the top of the report (:mod:`postflight.reporting.summary`)."""
+    try:
+        s = mission_summary(res, mission) if have_verdict else mission_summary(res, mission, verdict={})
+    except (OSError, ValueError, KeyError) as e:  # a damaged file: say so, keep the report
+        rep.summary("Summary", f"not available: {e}", flag=True)
+        return
+    rep.summary("Observed", s.observed or ["discrepancy.json is missing: nothing to summarise."])
+    rep.summary("Verdict", s.verdict if have_verdict else "No verdict yet (verdict.json is missing or unreadable).")
+    rep.summary("Outside the foreseen scatter or measured ranges", s.out_of_range or ["none"],
+                flag=bool(s.out_of_range))
+    if have_verdict:
+        rep.summary("Gain of the extended model", s.gain or ["not computed"])
+
+
 def build(mission_path, results_dir, output_path, *, truth_path=None, config_path="config/config.yaml", config=None):
     """Write ``results/{mission}/report.html`` from the stage outputs under ``results_dir``.
 
@@ -928,6 +1110,7 @@ def build(mission_path, results_dir, output_path, *, truth_path=None, config_pat
             verdict = read_verdict(vp)
         except ConfigError as e:
             rep["verdict"].warning(f"verdict: unreadable, left out: {e}")
+    _summary_box(rep, res, mission, verdict is not None)
     hyps = _hypotheses_section(rep, res, verdict, window)
     _verdict_section(rep, res, hyps, verdict, window)
     truth_read = _scorecard_section(rep, res, verdict, truth_path, synthetic, hyps, config)

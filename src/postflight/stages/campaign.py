@@ -8,7 +8,7 @@ __all__ = ["register_cli"]
 
 
 def _cmd_campaign(args) -> int:
-    print(write_campaign(args.verdicts, args.out))
+    print(write_campaign(args.verdicts, args.out, missions=args.missions))
     return 0
 
 
@@ -23,4 +23,6 @@ def register_cli(subparsers) -> None:
     p = subparsers.add_parser("campaign", help="summary table of several missions' verdicts, HTML (rule campaign)")
     p.add_argument("verdicts", nargs="+", metavar="VERDICT.json", help="verdict files, one per mission")
     p.add_argument("--out", required=True, help="HTML summary to write (e.g. results/campaign.html)")
+    p.add_argument("--missions", nargs="*", default=(), metavar="MISSION.yaml",
+                   help="mission files (analysis windows and sources of the foreseen ranges in the summaries)")
     p.set_defaults(func=_cmd_campaign)
