@@ -25,6 +25,7 @@ import xarray as xr
 import yaml
 
 from ..errors import ConfigError, TelemetryError
+from .coverage import channel_coverage, coverage_record
 
 __all__ = [
     "SYNC",
@@ -798,7 +799,17 @@ def _first_copies(ctr, tus) -> np.ndarray:
     return keep
 
 
-def _assemble(scans: list[_FileScan], meta: dict):
+def _frame_coverage(nsamp, start, spf, time, fs, names):
+    """Coverage of one channel from its placed frames (a sample is present where a frame landed)."""
+    d = np.zeros(nsamp + 1, np.int64)
+    np.add.at(d, np.minimum(start, nsamp), 1)
+    np.add.at(d, np.minimum(start + spf, nsamp), -1)
+    present = np.cumsum(d[:-1]) > 0
+    return channel_coverage(time, present, sample_rate=fs, frame_start=start, frame_file=names)
+
+
+def _assemble(scans: list[_FileScan], meta: dict, *, source: str = "<stream>", windows=None,
+              flight_duration=None):
     files_q = {}
     stream_q = {"frames_read": 0, "crc_failures": 0, "resyncs": 0, "bytes_skipped": 0,
                 "unknown_channel_frames": 0, "bytes": 0}
@@ -825,6 +836,8 @@ def _assemble(scans: list[_FileScan], meta: dict):
 
     groups = {}
     chan_q = {}
+    cover = {}
+    file_names = np.array([s.name for s in scans])
     for name, ch in meta["channels"].items():
         cid, spf, fs = ch["id"], ch["samples_per_frame"], float(ch["sample_rate_hz"])
         fields = ch["fields"]
@@ -842,6 +855,7 @@ def _assemble(scans: list[_FileScan], meta: dict):
         if not offs:
             log.warning("channel %s (id %d): no frame in the telemetry", name, cid)
             groups[name] = _dataset(name, meta, np.zeros(0), np.zeros((0, nfields), np.float32))
+            cover[name] = channel_coverage(np.zeros(0), np.zeros(0, bool), sample_rate=fs)
             continue
         fidx, offs, ctr, tus = (np.concatenate(a) for a in (fidx, offs, ctr, tus))
         q["frames_read"] = int(offs.size)
@@ -907,7 +921,10 @@ def _assemble(scans: list[_FileScan], meta: dict):
         q["missing_samples"] = int(out.shape[0] - covered)
         time = _time_axis(ref * 1e-6, fs, out.shape[0])
         groups[name] = _dataset(name, meta, time, out)
+        cover[name] = _frame_coverage(out.shape[0], start, spf, time, fs, file_names[fidx])
     quality = {"format": "PFTM-1", "files": files_q, "stream": stream_q, "channels": chan_q}
+    quality["coverage"], quality["coverage_warnings"] = coverage_record(
+        cover, windows, source=source, flight_duration=flight_duration)
     return groups, quality
 
 
@@ -933,7 +950,7 @@ def _dataset(name, meta, time, values) -> xr.Dataset:
     return ds
 
 
-def decode_stream(data, meta: dict, filename: str = "<stream>"):
+def decode_stream(data, meta: dict, filename: str = "<stream>", *, windows=None, flight_duration=None):
     """Decode one PFTM-1 byte stream.
 
     Parameters
@@ -944,6 +961,8 @@ def decode_stream(data, meta: dict, filename: str = "<stream>"):
         Validated meta mapping (see :func:`read_meta`).
     filename : str
         Name used in error messages and in the quality record.
+    windows, flight_duration
+        As in :func:`decode_directory`.
 
     Returns
     -------
@@ -959,16 +978,23 @@ def decode_stream(data, meta: dict, filename: str = "<stream>"):
         The stream holds no valid PFTM-1 frame, a CRC-valid frame carries another version, or
         a CRC-valid frame's payload length disagrees with meta (names file and byte offset).
     """
-    return _assemble([_scan_stream(data, meta, filename)], meta)
+    return _assemble([_scan_stream(data, meta, filename)], meta, source=filename, windows=windows,
+                     flight_duration=flight_duration)
 
 
-def decode_directory(directory):
+def decode_directory(directory, *, windows=None, flight_duration=None):
     """Decode a telemetry directory (``meta.yaml`` and ``*.pftm`` files, in name order).
 
     Parameters
     ----------
     directory : str or Path
         Telemetry directory.
+    windows : dict, optional
+        Analysis windows to check the time coverage against, name -> (start, end), s from
+        lift-off (the mission's ``diagnosis.feature_window``, ...); ``None``: no check.
+    flight_duration : float, s, optional
+        Flight duration from lift-off, the nominal span of the coverage record; ``None`` takes
+        the span of the longest channel.
 
     Returns
     -------
@@ -981,7 +1007,11 @@ def decode_directory(directory):
         ``resyncs``, ``bytes_skipped``, ``unknown_channel_frames`` (and ``unknown_channel_ids``);
         ``channels[name]``: ``frames_read`` (valid frames incl. duplicates), ``frames_used``,
         ``lost_frames`` (counter gaps), ``duplicates``, ``duplicate_conflicts``,
-        ``out_of_order``, ``time_gaps``, ``overlaps``, ``missing_samples``, ``samples``.
+        ``out_of_order``, ``time_gaps``, ``overlaps``, ``missing_samples``, ``samples``;
+        ``coverage`` (:func:`postflight.flightdata.coverage.coverage_record`: per channel first
+        and last sample time, gaps, covered fraction of the nominal span and of each window) and
+        ``coverage_warnings`` (plain-words lines, also logged as WARNING; empty when covered).
+        Recoverable data are always returned: a coverage warning never raises.
 
     Raises
     ------
@@ -998,4 +1028,4 @@ def decode_directory(directory):
     scans = [_scan_stream(p.read_bytes(), meta, str(p)) for p in paths]
     for s, p in zip(scans, paths):
         s.name = p.name
-    return _assemble(scans, meta)
+    return _assemble(scans, meta, source=str(d), windows=windows, flight_duration=flight_duration)

@@ -13,11 +13,12 @@ from pathlib import Path
 from ..config import load_yaml, validate
 from ..errors import ConfigError, MissionError
 from ..flightdata import level1
+from ..flightdata.coverage import coverage_record, group_coverage
 from ..flightdata.sounding import read_sounding
 from ..flightdata.telemetry import decode_directory
 from ..provenance import write_json
 
-__all__ = ["telemetry_source", "stage_ingest", "register_cli"]
+__all__ = ["telemetry_source", "analysis_windows", "stage_ingest", "register_cli"]
 
 log = logging.getLogger(__name__)
 
@@ -60,6 +61,33 @@ def telemetry_source(mission_path) -> dict:
     return {"kind": kind, "path": resolve(rel), "sounding": snd}
 
 
+def analysis_windows(spec: dict) -> tuple[dict, float | None]:
+    """The time windows a mission analyses and its flight duration, for the coverage check.
+
+    Parameters
+    ----------
+    spec : dict
+        Mission mapping (validated).
+
+    Returns
+    -------
+    windows : dict
+        ``"diagnosis.<key>"`` -> (start, end), s from lift-off, for every ``diagnosis`` entry
+        in seconds with two values (``feature_window``, ``late_window``; a band in Hz such as
+        ``elastic_band`` or a single time is not a window).
+    flight_duration : float or None, s
+        ``trajectory.end_time``, if the mission gives it in seconds.
+    """
+    windows = {}
+    for key, entry in (spec.get("diagnosis") or {}).items():
+        v = entry.get("value") if isinstance(entry, dict) else None
+        if isinstance(entry, dict) and str(entry.get("unit")) == "s" and isinstance(v, list) and len(v) == 2:
+            windows[f"diagnosis.{key}"] = (float(v[0]), float(v[1]))
+    end = (spec.get("trajectory") or {}).get("end_time")
+    duration = float(end["value"]) if isinstance(end, dict) and str(end.get("unit")) == "s" else None
+    return windows, duration
+
+
 def _directory_sounding(directory: Path) -> Path:
     found = sorted(p for p in directory.glob("sounding.*") if p.is_file())
     if len(found) != 1:
@@ -89,24 +117,31 @@ def stage_ingest(mission_path, level1_out, quality_out, sounding_out, *, telemet
     Returns
     -------
     dict
-        The decode quality record.
+        The decode quality record, with ``coverage`` and ``coverage_warnings`` checked against
+        the mission's analysis windows (:func:`analysis_windows`); a window the data do not
+        cover is a logged WARNING and a line in ``coverage_warnings``, never an error.
     """
     src = telemetry_source(mission_path)
+    windows, duration = analysis_windows(load_yaml(mission_path))
     level1_out, quality_out, sounding_out = Path(level1_out), Path(quality_out), Path(sounding_out)
     level1_out.parent.mkdir(parents=True, exist_ok=True)
     if src["kind"] == "level1":
-        level1.read_level1(src["path"])  # validates, raises Level1Error naming the file
+        groups = level1.read_level1(src["path"])  # validates, raises Level1Error naming the file
         shutil.copyfile(src["path"], level1_out)
         quality = level1.read_quality(level1_out) or {
             "format": "level-1 NetCDF", "source": src["path"].name,
             "note": "given as level-1: no decoding, no frame counts"}
+        # coverage measured on the level-1 data themselves (NaN = missing); the copied file keeps its record
+        quality["coverage"], quality["coverage_warnings"] = coverage_record(
+            {g: group_coverage(ds) for g, ds in groups.items()}, windows, source=str(src["path"]),
+            flight_duration=duration)
         write_json(quality, quality_out)
         sounding = src["sounding"]
     else:
         d = Path(telemetry_dir) if telemetry_dir is not None else src["path"]
         if src["kind"] == "scenario" and telemetry_dir is None:
             raise ConfigError(f"{mission_path}: a scenario mission needs --telemetry (the synthesised directory)")
-        groups, quality = decode_directory(d)
+        groups, quality = decode_directory(d, windows=windows, flight_duration=duration)
         level1.write_level1(groups, quality, level1_out, quality_path=quality_out,
                             inputs=sorted(p for p in d.glob("*") if p.is_file()))
         sounding = src["sounding"] or _directory_sounding(d)
@@ -119,12 +154,14 @@ def stage_ingest(mission_path, level1_out, quality_out, sounding_out, *, telemet
 def _cmd_ingest(args) -> int:
     q = stage_ingest(args.mission, args.out, args.quality, args.sounding_out, telemetry_dir=args.telemetry)
     st = q.get("stream", {})
-    print(f"{args.out}: {st.get('frames_read', 'n/a')} frames read, {st.get('crc_failures', 'n/a')} CRC failures")
+    print(f"{args.out}: {st.get('frames_read', 'n/a')} frames read, {st.get('crc_failures', 'n/a')} CRC failures, "
+          f"{len(q.get('coverage_warnings', []))} coverage warnings")
     return 0
 
 
 def _cmd_decode(args) -> int:
-    groups, quality = decode_directory(args.telemetry_dir)
+    windows, duration = ({}, None) if args.mission is None else analysis_windows(load_yaml(args.mission))
+    groups, quality = decode_directory(args.telemetry_dir, windows=windows, flight_duration=duration)
     level1.write_level1(groups, quality, args.out, quality_path=args.quality,
                         inputs=sorted(Path(args.telemetry_dir).glob("*")))
     st = quality["stream"]
@@ -156,4 +193,7 @@ def register_cli(subparsers) -> None:
     p.add_argument("telemetry_dir", metavar="TELEMETRY_DIR")
     p.add_argument("--out", required=True, help="level-1 NetCDF file to write")
     p.add_argument("--quality", default=None, help="decode_quality.json to write")
+    p.add_argument("--mission", type=Path, default=None,
+                   help="mission file whose analysis windows (diagnosis.*_window) and flight duration "
+                        "(trajectory.end_time) the time coverage is checked against (default: no check)")
     p.set_defaults(func=_cmd_decode)
