@@ -156,9 +156,11 @@ def _mission_section(rep, mission, res: Path) -> None:
         q = _json(qp)
         chans = q.get("channels", {})
         if chans:
-            rows = [{"channel": c, **{k: v for k, v in d.items() if isinstance(v, (int, float))}}
-                    for c, d in sorted(chans.items())]
-            sec.table(rows, caption="Decoding quality per channel (decode_quality.json)", id="decode-quality")
+            names = sorted(chans)
+            rows = _decode_quality_rows(chans, names)
+            sec.table(rows, columns=["quantity", *names], caption="Decoding quality, one column per channel "
+                      "(decode_quality.json; counts of frames and samples)", id="decode-quality")
+        _coverage_tables(sec, q)
         st = q.get("stream", {})
         if st:
             sec.key_values({k: v for k, v in st.items() if isinstance(v, (int, float))},
@@ -167,6 +169,53 @@ def _mission_section(rep, mission, res: Path) -> None:
             sec.key_values(_scalars(q), caption="Level-1 source", id="decode-quality")
     else:
         _missing(sec, "decode_telemetry", qp)
+
+
+def _decode_quality_rows(chans: dict, names: list) -> list:
+    """The per-channel counts transposed: one row per quantity, one column per channel (fits 62rem)."""
+    keys = []
+    for c in names:
+        keys += [k for k, v in chans[c].items() if isinstance(v, (int, float)) and not isinstance(v, bool)
+                 and k not in keys]
+    return [{"quantity": k.replace("_", " "), **{c: chans[c].get(k) for c in names}} for k in sorted(keys)]
+
+
+def _coverage_tables(sec, q: dict) -> None:
+    """Per-channel time coverage against the analysis windows, flagged rows and a warning block."""
+    cov = q.get("coverage") or {}
+    chans = cov.get("channels") or {}
+    if not chans:
+        return
+    windows = cov.get("windows_s") or {}
+    rows = []
+    for c in sorted(chans):
+        d = chans[c]
+        flags = [f"{w.removeprefix('diagnosis.')}: {f}" for w, r in (d.get("windows") or {}).items()
+                 for f in r.get("flags", [])]
+        longest = max((g.get("duration_s", 0.0) for g in d.get("gaps") or []), default=None)
+        rows.append({
+            "channel": c,
+            "first (s)": d.get("first_time_s"),
+            "last (s)": d.get("last_time_s"),
+            "gaps": d.get("gap_count"),
+            "missing (s)": d.get("gap_total_s"),
+            "longest gap (s)": longest,
+            "covered": ", ".join(f"{w.removeprefix('diagnosis.')} {100 * r['covered_fraction']:.1f} %"
+                                 for w, r in (d.get("windows") or {}).items()) or None,
+            "coverage of the analysis window": ("FLAGGED: " + "; ".join(flags)) if flags else "covered",
+        })
+    span = cov.get("nominal_span_s") or []
+    span_text = f"{span[0]:g}-{span[1]:g} s ({cov.get('nominal_span_from', '')})" if len(span) == 2 else "not given"
+    wtext = ", ".join(f"{w} {a:g}-{b:g} s" for w, (a, b) in windows.items()) or "none given"
+    sec.table(rows, caption=f"Time coverage per channel (decode_quality.json, coverage; s from lift-off). Analysis "
+              f"windows: {wtext}; nominal span {span_text}. "
+              f"Accepted: gaps up to {cov.get('gap_tolerance_s', 0.25):g} s and "
+              f"{100 * cov.get('missing_fraction_tolerance', 0.01):g} % of a window missing.",
+              id="decode-coverage", fmt=".4g")
+    warnings = q.get("coverage_warnings") or []
+    if warnings:
+        sec.warning(f"The telemetry does not cover the analysis windows ({len(warnings)} channel-window "
+                    "pairs); the analysis runs on the data there are. " + " ".join(warnings))
 
 
 def _observation_section(rep, res: Path, window) -> None:
