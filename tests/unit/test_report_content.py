@@ -414,3 +414,41 @@ def test_control_tables_one_row_per_quantity(full_report):
     assert _records(doc, "loop-data")[0]["quantity"] == "rigid closed-loop damping (1)"
     assert _records(doc, "limit-cycles") == [{"time (s)": "10", "frequency (Hz)": "0.23",
                                               "amplitude at the backlash input (deg)": "0.09", "stable (Loeb)": "yes"}]
+
+
+def test_decode_quality_fits_the_column_and_coverage_is_shown(full_report):
+    _, _, doc, text = full_report
+    rows = doc.tables["decode-quality"]
+    assert rows[0] == ["quantity", "acc", "gnc", "lins"]  # transposed: 4 columns, not 11
+    q = {r[0]: r[1:] for r in rows[1:]}
+    assert q["lost frames"] == ["0", "0", "1"] and q["samples"] == ["75400", "2900", "452400"]
+    cov = {r["channel"]: r for r in _records(doc, "decode-coverage")}
+    assert sorted(cov) == ["acc", "gnc", "lins"]
+    assert all(r["coverage of the analysis window"] == "covered" for r in cov.values())
+    assert cov["lins"]["gaps"] == "1" and cov["lins"]["longest gap (s)"] == "0.1"
+    assert cov["gnc"]["last (s)"] == "116" and cov["lins"]["covered"].startswith("feature_window 99.9 %")
+    assert "does not cover the analysis windows" not in doc.sections["mission"]
+
+
+def test_truncated_recording_is_flagged_in_the_report(tmp_path):
+    from helpers.recordings import cut_at, write_recording
+    from postflight.config import load_yaml
+    from postflight.flightdata.telemetry import decode_directory
+    from postflight.stages.decode import analysis_windows
+
+    res, truth = _results(tmp_path)
+    raw = tmp_path / "raw"
+    cut_at(write_recording(raw), 83.0)
+    windows, duration = analysis_windows(load_yaml(MISSION))
+    _, q = decode_directory(raw, windows=windows, flight_duration=duration)
+    (res / "decode_quality.json").write_text(json.dumps(q))
+    doc = _parse(build(MISSION, res, tmp_path / "report.html", truth_path=truth, config_path=CONFIG))
+    cov = {r["channel"]: r for r in _records(doc, "decode-coverage")}
+    assert cov["lins"]["last (s)"] == "83" and cov["gnc"]["last (s)"] == "82.96"
+    assert cov["lins"]["coverage of the analysis window"] == (
+        "FLAGGED: feature_window: ends at 83.0 s, window to 100 s; late_window: ends at 83.0 s, window to 114 s")
+    assert cov["lins"]["covered"] == "feature_window 80.0 %, late_window 20.5 %"
+    mission = doc.sections["mission"]
+    assert "Warning. The telemetry does not cover the analysis windows (6 channel-window pairs; channels acc, gnc, " \
+        "lins)" in mission
+    assert "channel acc: data from 0.00 s to 82.99 s" in mission

@@ -214,8 +214,11 @@ def _coverage_tables(sec, q: dict) -> None:
               id="decode-coverage", fmt=".4g")
     warnings = q.get("coverage_warnings") or []
     if warnings:
-        sec.warning(f"The telemetry does not cover the analysis windows ({len(warnings)} channel-window "
-                    "pairs); the analysis runs on the data there are. " + " ".join(warnings))
+        flagged = sorted(c for c, r in zip(sorted(chans), rows) if r["coverage of the analysis window"] != "covered")
+        sec.warning(f"The telemetry does not cover the analysis windows ({len(warnings)} channel-window pairs; "
+                    f"channels {', '.join(flagged)}); the analysis runs on the data there are. The decoder's "
+                    "warnings (decode_quality.json, coverage_warnings):")
+        sec.bullets(warnings)
 
 
 def _observation_section(rep, res: Path, window) -> None:
