@@ -517,3 +517,51 @@ def test_truncated_recording_is_flagged_in_the_report(tmp_path):
     assert "Warning. The telemetry does not cover the analysis windows (6 channel-window pairs; channels acc, gnc, " \
         "lins)" in mission
     assert "channel acc: data from 0.00 s to 82.99 s" in mission
+
+
+# ----------------------------------------------------------------------------- real browser
+def _browser_or_skip():
+    from postflight.reporting.browser import find_browser
+
+    if find_browser() is None:
+        pytest.skip("no headless Chromium installed (apt-get install chromium; .ci/run does it where apt is "
+                    "available): the report's layout is not checked in a browser")
+
+
+def test_the_report_renders_in_a_real_browser_without_overflow(full_report, tmp_path):
+    # The whole report built from real VV01 stage outputs (the fixtures), at a laptop's 1400 px:
+    # no element past the page width, every embedded figure decoded and drawn, the summary box there;
+    # the summary screenshot is written as the workflow's rule check_report writes it.
+    from postflight.reporting.browser import check_report
+
+    _browser_or_skip()
+    _, out, doc, _ = full_report
+    shot = tmp_path / "figures" / "summary.png"
+    r = check_report(out, width=1400, screenshot=shot)
+    assert r.ok, r.problems()
+    assert r.images == len(doc.images) > 10 and r.images_loaded == r.images
+    assert r.scroll_width <= r.viewport == 1400
+    img = plt.imread(shot)
+    assert img.shape[1] == 1400 and img.shape[0] == 1100
+    # the summary box's accent border (#0b5394) is drawn in the screenshot
+    accent = (np.abs(img[..., 0] - 0x0B / 255) < 0.05) & (np.abs(img[..., 2] - 0x94 / 255) < 0.05)
+    assert accent.sum() > 500
+
+
+def test_the_browser_check_finds_an_overflowing_table_and_a_broken_image(tmp_path):
+    from postflight.reporting.browser import check_report
+    from postflight.reporting.report import Report
+
+    _browser_or_skip()
+    rep = Report("too wide")
+    rep.summary("Observed", "a wide table")
+    rep.section("s", "S").table([{f"column number {i}": 123456.789 * i for i in range(40)}], id="wide")
+    out = rep.write(tmp_path / "wide.html")
+    r = check_report(out, width=1400)
+    assert not r.ok and r.summary
+    assert r.overflowing[0]["id"] == "wide" and r.scroll_width > 1400
+    assert "pass the 1400 px page width" in r.problems()[0]
+    broken = tmp_path / "broken.html"
+    broken.write_text(out.read_text().replace("</main>", '<img id="img-x" src="data:image/png;base64,AAAA"></main>'))
+    r = check_report(broken, width=1400)
+    assert r.images_broken == ["img-x"] and any("images not drawn" in p for p in r.problems())
