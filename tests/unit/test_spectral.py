@@ -145,3 +145,24 @@ def test_welch_psd_nan_keeps_axis_layout():
     _, p_nan = welch_psd(x, 100.0, nperseg=256, axis=0)
     assert p_nan.shape == p_clean.shape == (129, 6)
     np.testing.assert_allclose(p_nan[:, 0], p_clean[:, 0], rtol=0.2)
+
+
+def test_demodulation_settling_time_bounds_the_gap_transient():
+    """Beyond the settling time a 0.1 s gap leaves the band and envelope of a sine within 1 %."""
+    from postflight.analysis.spectral import demodulation_settling_time, tracked_bandpass_envelope
+
+    fs, bw = 3900.0 / 38, 1.2
+    guard = demodulation_settling_time(fs, bw)
+    assert 2.5 < guard < 3.5
+    t = np.arange(0.0, 60.0, 1 / fs)
+    for fc in (3.8, 4.6, 5.2):
+        x = np.sin(2 * np.pi * fc * t)
+        b0, e0 = tracked_bandpass_envelope(t, x, fs, fc, bw)
+        gap = (t >= 30.0) & (t < 30.1)
+        xg = np.where(gap, np.nan, x)
+        b, e = tracked_bandpass_envelope(t, xg, fs, fc, bw)
+        far = (np.abs(t - 30.05) > 0.05 + guard) & (t > 5) & (t < 55)
+        assert np.max(np.abs(e - e0)[far]) < 0.01
+        assert np.max(np.abs(b - b0)[far]) < 0.01
+    with pytest.raises(ValueError, match="tol"):
+        demodulation_settling_time(fs, bw, tol=1.5)

@@ -17,8 +17,8 @@ from ..errors import Level1Error
 from ..flightdata.groups import open_group, uniform_rate, variable
 from ..vehicle.flight_software import flight_software, rate_to_command
 from .modal import identify_sliding, track_frequency
-from .spectral import (band_level_vs_time, detect_bursts, lowpass, spectrogram, tracked_bandpass_envelope,
-                       transfer_at, welch_psd)
+from .spectral import (band_level_vs_time, demodulation_settling_time, detect_bursts, lowpass, spectrogram,
+                       tracked_bandpass_envelope, transfer_at, welch_psd)
 
 __all__ = ["PLANES", "first_mode_track", "observation_groups", "stabilisation_of_best_window"]
 
@@ -222,7 +222,9 @@ def observation_groups(level1_path, mission, analysis: dict, *, modes_path=None)
     # --- spectrograms (LINS decimated to ~100 Hz, INS at 25 Hz), 4 s windows
     sgd = {}
     for j, plane in enumerate(_PLANES):
-        fq, ts, s = spectrogram(np.nan_to_num(lr[:, j] - np.nanmean(lr[:, j])), fsl, window_s=4.0, overlap=0.75)
+        # a lost frame stays NaN: its segments come out NaN (zero-filled, the step at the
+        # gap's edges put a broadband stripe over the 4 s of segments that contain it)
+        fq, ts, s = spectrogram(lr[:, j] - np.nanmean(lr[:, j]), fsl, window_s=4.0, overlap=0.75)
         sgd[f"lins_{plane}"] = s
     fi, tsi, si = spectrogram(np.nan_to_num(g["rate_pitch_est"]), fsg, window_s=4.0, overlap=0.75)
     sg = xr.Dataset(
@@ -250,7 +252,9 @@ def observation_groups(level1_path, mission, analysis: dict, *, modes_path=None)
         for plane in _PLANES:
             x = sig_of(plane)
             b, e = tracked_bandpass_envelope(t, x, fs, f1, bw)
-            b, e = (_guard_gaps(x, v, fs, 3.0 / bw + smooth_s) for v in (b, e))
+            # the gap reaches into the band as far as the low-pass response (1 % of its peak);
+            # the smoothing ignores NaN and needs no margin of its own
+            b, e = (_guard_gaps(x, v, fs, demodulation_settling_time(fs, bw)) for v in (b, e))
             es = _moving_average_nan(e, max(1, int(round(smooth_s * fs))))
             ds[f"{plane}_band"] = ("time", b, {"units": "degree/s", "long_name": f"{plane} rate, first-mode band"})
             ds[f"{plane}_envelope"] = ("time", e, {"units": "degree/s", "long_name": f"{plane} first-mode envelope"})

@@ -17,6 +17,7 @@ __all__ = [
     "bandpass",
     "lowpass",
     "tracked_bandpass_envelope",
+    "demodulation_settling_time",
     "Burst",
     "detect_bursts",
     "band_level_vs_time",
@@ -101,6 +102,41 @@ def _heterodyne(t, x, fs, fc, bandwidth):
     zr = _sosfiltfilt_nan(sos, x * rot.real)
     zi = _sosfiltfilt_nan(sos, x * rot.imag)
     return zr + 1j * zi, phase
+
+
+def demodulation_settling_time(fs, bandwidth, tol=0.01):
+    """Half-length of the zero-phase low-pass of :func:`tracked_bandpass_envelope`, s.
+
+    The time after which the forward-backward 4th-order Butterworth low-pass at
+    ``bandwidth / 2`` has an impulse response below ``tol`` of its peak: how far a gap
+    (or any sample) reaches into the band and the envelope. For ``bandwidth = 1.2`` Hz
+    and ``tol = 0.01`` it is 2.99 s; a pure 4-5 Hz sine cut by a 0.1 s gap then has band
+    and envelope errors below 1 % of its amplitude beyond 2.1-2.8 s of the gap.
+
+    Parameters
+    ----------
+    fs : float, Hz
+        Sampling rate.
+    bandwidth : float, Hz
+        Full pass-band width, as for :func:`tracked_bandpass_envelope`.
+    tol : float, 1
+        Fraction of the impulse-response peak, in ``(0, 1)``.
+
+    Returns
+    -------
+    float, s
+    """
+    fs = _check_fs(fs)
+    if not 0 < bandwidth < fs / 2:
+        raise ValueError(f"bandwidth must be in (0, fs/2) Hz, got {bandwidth!r}")
+    if not 0 < tol < 1:
+        raise ValueError(f"tol must be in (0, 1), got {tol!r}")
+    sos = signal.butter(4, 0.5 * bandwidth, btype="lowpass", fs=fs, output="sos")
+    half = int(np.ceil(20.0 / bandwidth * fs))  # the response is long gone after 20 / bandwidth s
+    x = np.zeros(2 * half + 1)
+    x[half] = 1.0
+    h = np.abs(signal.sosfiltfilt(sos, x))
+    return float((np.flatnonzero(h > tol * h.max()).max() - half) / fs)
 
 
 # ----------------------------------------------------------------------------- spectra
