@@ -25,7 +25,18 @@ RC = {"font.size": 10.0, "axes.titlesize": 10.0, "axes.labelsize": 10.0, "xtick.
 
 
 def styled(func):
-    """Run a figure function with :data:`RC` in force (text artists take their size when created)."""
+    """Run a figure function with :data:`RC` in force (text artists take their size when created).
+
+    Parameters
+    ----------
+    func : callable
+        A figure function.
+
+    Returns
+    -------
+    callable
+        ``func`` wrapped in ``matplotlib.rc_context(RC)``.
+    """
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):

@@ -12,10 +12,12 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 from ..report import save_figure  # noqa: E402
+from ._style import DPI, styled  # noqa: E402
 
 __all__ = ["plot_modes", "plot_stabilisation"]
 
 
+@styled
 def plot_modes(ds: xr.Dataset, mission, path) -> Path:
     """Identified modal frequencies and first-mode damping against the FEM and its scatter (Figure 3).
 
@@ -37,7 +39,7 @@ def plot_modes(ds: xr.Dataset, mission, path) -> Path:
     fem_t = np.linspace(float(t.min()), float(t.max()), 200)
     fem = mission.modal_frequency(fem_t)
     nm = ds.sizes["mode"]
-    fig, ax = plt.subplots(nm + 1, 1, figsize=(7.5, 2.2 * (nm + 1)), sharex=True)
+    fig, ax = plt.subplots(nm + 1, 1, figsize=(7.5, 2.4 * (nm + 1) + 0.4), sharex=True)
     for k in range(nm):
         a = ax[k]
         a.fill_between(fem_t, fem[:, k] * (1 - scatter), fem[:, k] * (1 + scatter), color="0.85",
@@ -49,21 +51,22 @@ def plot_modes(ds: xr.Dataset, mission, path) -> Path:
             a.errorbar(t, f, yerr=s, fmt=mk, ms=3.5, lw=0.8, capsize=2, label=f"identified, {plane}")
         a.set_ylabel(f"mode {k + 1} (Hz)")
         a.grid(alpha=0.3)
-    ax[0].legend(fontsize="x-small", ncol=2, loc="best")
+    ax[0].legend(ncol=4, loc="lower left", bbox_to_anchor=(0, 1.0), frameon=False)
     for plane, mk in zip(ds["plane"].values, ("o", "s")):
         z = ds["damping"].sel(plane=plane).values[:, 0]
         ax[-1].plot(t, 100 * z, mk, ms=3.5, label=f"identified, {plane}")
     ax[-1].axhline(100 * mission.modal_damping()[0], color="k", lw=1, label="FEM structural")
     ax[-1].set_ylabel("mode 1 damping (%)")
     ax[-1].set_xlabel("time from lift-off (s)")
-    ax[-1].legend(fontsize="x-small")
+    ax[-1].legend(ncol=3, loc="lower left", bbox_to_anchor=(0, 1.0), frameon=False)
     ax[-1].grid(alpha=0.3)
     fig.tight_layout()
-    out = save_figure(fig, path)
+    out = save_figure(fig, path, dpi=DPI)
     plt.close(fig)
     return out
 
 
+@styled
 def plot_stabilisation(stabilisation: dict, time: float, path) -> Path:
     """The SSI-COV stabilisation diagram of one window (a note when SSI-COV failed on it).
 
@@ -85,9 +88,11 @@ def plot_stabilisation(stabilisation: dict, time: float, path) -> Path:
     if "ssi" in stabilisation:
         stabilisation["ssi"].plot(axs)
         axs.set_title(f"SSI-COV stabilisation, pitch accelerometers, window {time:.1f} s")
+        # the legend of Stabilisation.plot (loc="best") sits on poles: move it right of the axes
+        axs.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=9)
     else:
         axs.text(0.5, 0.5, "SSI-COV failed on this window", ha="center", transform=axs.transAxes)
     fig.tight_layout()
-    out = save_figure(fig, path)
+    out = save_figure(fig, path, dpi=DPI)
     plt.close(fig)
     return out

@@ -109,8 +109,7 @@ def plot_spectrogram(sg: xr.Dataset, track_t, track_f, path) -> Path:
     fig, ax = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True)
     f = sg["frequency"].values
     keep = f <= _F_MAX
-    cmap = plt.get_cmap("viridis").copy()
-    cmap.set_bad("0.85")
+    cmap = plt.get_cmap("viridis").with_extremes(bad="0.85")
     dbs = {}
     for plane in _PLANES:
         s = sg[f"lins_{plane}"].values[keep]

@@ -7,10 +7,13 @@ from pathlib import Path
 import numpy as np
 
 from ...vehicle.wind import meso_psd_level
+from ..report import save_figure
+from ._style import DPI, styled
 
 __all__ = ["plot_wind_efficiency"]
 
 
+@styled
 def plot_wind_efficiency(traj_ds, mission, f_mode_hz, meso_rms, slope, path, *, band=(50.0, 2000.0),
                          t_range=(5.0, 90.0)):
     """The paper's Figure 8: wavelength mapped to the mode frequency, meso PSD seen at it, pdyn/Vrel.
@@ -70,7 +73,7 @@ def plot_wind_efficiency(traj_ds, mission, f_mode_hz, meso_rms, slope, path, *, 
     ax[0].set_yscale("log")
     ax[0].set_ylabel("wavelength (m)")
     ax[0].set_title(f"wavelength mapped to {flabel}")
-    ax[0].legend(fontsize=8)
+    ax[0].legend(loc="upper left")
     ax[1].semilogy(t, st)
     ax[1].set_ylabel("PSD at f ((m/s)$^2$/Hz)")
     ax[1].set_title(f"meso-scale wind PSD seen at {flabel} (rms {meso_rms:g} m/s, slope {slope:g})")
@@ -80,8 +83,6 @@ def plot_wind_efficiency(traj_ds, mission, f_mode_hz, meso_rms, slope, path, *, 
     ax[2].set_title("wind efficiency")
     for a in ax:
         a.grid(True, alpha=0.3)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
+    path = save_figure(fig, path, dpi=DPI)
     plt.close(fig)
     return path
