@@ -134,6 +134,7 @@ class BrowserCheck:
         return out
 
     def to_json(self) -> dict:
+        """The fields with ``ok`` and ``problems``, as ``report_check.json`` holds them."""
         return {**asdict(self), "ok": self.ok, "problems": self.problems()}
 
 

@@ -308,12 +308,13 @@ def _envelope_axes(plt, ds, groups, window, *, title_extra=""):
         a.plot(t, ds["flight_envelope"].sel(plane=plane).values, "k", lw=1.0, label="flight")
         a.axvspan(window[0], window[1], color="0.9", zorder=-10, lw=0)
         a.set_yscale("log")
-        a.set_ylabel(f"{plane}: 4 Hz envelope\nof estimated rate (deg/s)", fontsize="small")
+        a.set_ylabel(f"{plane}: 4 Hz envelope\nof estimated rate (deg/s)", fontsize=9)
         a.grid(alpha=0.3, which="both")
-    ax[0].legend(fontsize="x-small", ncol=2, loc="upper right")
-    ax[0].set_title(f"grey: analysis window {window[0]:g}-{window[1]:g} s{title_extra}", fontsize="small")
+    ax[0].set_title(f"grey: analysis window {window[0]:g}-{window[1]:g} s{title_extra}", fontsize=9)
     ax[1].set_xlabel("time from lift-off (s)")
-    fig.tight_layout()
+    handles, labels = ax[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=9, frameon=False)  # below the data
+    fig.tight_layout(rect=(0, 0.09, 1, 1))
     return fig
 
 
@@ -554,8 +555,8 @@ def _elastic_rate_figure(rep, ep: Path, band) -> None:
         rms_e = float(np.sqrt(np.nanmean(es ** 2)))
         rows.append({"plane": str(plane), "RMS true (deg/s)": rms_t, "RMS estimated (deg/s)": rms_e,
                      "estimated / true": rms_e / rms_t if rms_t > 0 else np.nan})
-    ax[0, 0].legend(fontsize="x-small", loc="upper right")
-    ax[0, 1].set_title(f"zoom {zoom[0]:.0f}-{zoom[1]:.0f} s", fontsize="small")
+    ax[0, 0].legend(fontsize=9, loc="upper right")
+    ax[0, 1].set_title(f"zoom {zoom[0]:.0f}-{zoom[1]:.0f} s", fontsize=9)
     for a in ax[1]:
         a.set_xlabel("time from lift-off (s)")
     fig.tight_layout()
@@ -728,7 +729,7 @@ def _fit_figure(sec, hyps: dict, window, observables=("a4",)) -> None:
             a.set_title(f"{h} ({d.status})" + (f": {int(div.sum())} grid points diverge" if div.any() else ""),
                         fontsize=9)
             a.set_xlabel(f"{d.parameter} ({_unit_text(d.unit) or '1'})", fontsize=9)
-            a.tick_params(labelsize=8)
+            a.tick_params(labelsize=9)
             a.grid(alpha=0.3, which="both")
         for a in list(block.flat)[len(names):]:
             a.set_visible(False)
@@ -762,7 +763,7 @@ def _levels_figure(sec, ep: Path, observables) -> None:
     obs_all = [str(o) for o in e["observable"].values]
     observables = [o for o in observables if o in obs_all] or obs_all
     plt = _plt()
-    fig, ax = plt.subplots(1, len(observables), figsize=(4.6 * len(observables), 3.2), squeeze=False)
+    fig, ax = plt.subplots(1, len(observables), figsize=(min(4.6 * len(observables), 9.9), 3.4), squeeze=False)
     for a, o in zip(ax[0], observables):
         fl = float(np.exp(e["primary_flight"].sel(observable=o)))
         groups = [("nominal", np.exp(e["primary_nominal_members"].sel(observable=o).values), "tab:blue"),
@@ -785,10 +786,10 @@ def _levels_figure(sec, ep: Path, observables) -> None:
         a.set_xlim(-0.6, 1.6)
         a.set_title(observable_name(o), fontsize=9)
         a.set_ylabel(f"level ({units.get(o, '')})", fontsize=9)
-        a.tick_params(labelsize=8)
+        a.tick_params(labelsize=9)
         a.grid(alpha=0.3, which="both", axis="y")
         del div
-    ax[0, 0].legend(fontsize=8, loc="best")
+    ax[0, 0].legend(fontsize=9, loc="best")
     fig.tight_layout()
     sec.figure(fig, "The discrepant observable(s) in flight (black line) against each member of the nominal "
                     "reconstruction and of the extended model (nominal plus the named cause at its posterior median); "

@@ -50,7 +50,14 @@ _OBSERVABLE_WINDOW = {"a4": "feature_window", "rigid": "late_window"}
 
 
 def observable_name(obs: str) -> str:
-    """Plain words of a primary observable (``a4``, ``rigid``)."""
+    """Plain words of a primary observable.
+
+    Parameters
+    ----------
+    obs : str
+        A key of :data:`postflight.diagnosis.catalogue.PRIMARY` (``a4``, ``rigid``); any other
+        name is returned as it is.
+    """
     return _OBSERVABLE_WORDS.get(obs, obs)
 
 

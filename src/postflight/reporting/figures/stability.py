@@ -128,7 +128,8 @@ def plot_margins(ds, path):
 
     margin_panel(ax[0, 0], [(ds[k], "o-", lab) for k, lab in (("gm_low_db", "GM low (aero)"),
                                                                ("gm_high_db", "GM high (rigid)"))]
-                 + [(-ds.mode_peak_gain_db.values[:, j], "s--", f"mode {k}: -(own peak gain)")
+                 + [((ds.mode_gain_margin_db if "mode_gain_margin_db" in ds else -ds.mode_peak_gain_db).values[:, j],
+                     "s--", f"mode {k} gain stabilisation")
                     for j, k in enumerate(ds.upper_mode.values)], (4.5, 6.0), "gain margin (dB)")
     margin_panel(ax[0, 1], [(ds.pm_rigid_deg, "o-", "PM rigid"), (ds.pm_mode1_deg, "s-", "PM mode 1")],
                  (25, 30), "phase margin (deg)")
