@@ -82,7 +82,13 @@ def _section_of(fig_id: str) -> str:
 _FEATURES = list(FEATURES)
 
 
+#: Labels that must say how they differ from a number of the same name elsewhere in the report.
+_LABEL_OVERRIDES = {"ins_lins_ratio": "INS/LINS 4 Hz amplitude ratio (estimated rate over LINS, uncorrected)"}
+
+
 def _label(feature: str) -> str:
+    if feature in _LABEL_OVERRIDES:
+        return _LABEL_OVERRIDES[feature]
     spec = FEATURES.get(feature)
     return spec.table_label if spec is not None else feature
 
@@ -254,10 +260,15 @@ def _observation_section(rep, res: Path, window) -> None:
             m = r[f"ratio_{plane}"].values
             p = r["ratio_predicted"].values
             ok = np.isfinite(m) & np.isfinite(p)
-            rows.append({"plane": plane, "median measured INS/LINS": float(np.median(m[ok])) if ok.any() else np.nan,
+            rows.append({"plane": plane, "median measured INS/LINS (corrected)": float(np.median(m[ok])) if ok.any()
+                         else np.nan,
                          "median predicted slope ratio": float(np.median(p[ok])) if ok.any() else np.nan,
                          "median measured / predicted": float(np.median(m[ok] / p[ok])) if ok.any() else np.nan})
-    sec.table(rows, caption="INS/LINS first-mode amplitude ratio against the FEM slope ratio (spectra.nc, group ratio)",
+    sec.table(rows, caption="INS/LINS first-mode amplitude ratio, the INS estimated rate corrected for the anti-aliasing "
+                            "filter and the rate estimator at f1 (so a ratio of true rates, comparable with the FEM "
+                            "slope ratio), against the FEM slope ratio (spectra.nc, group ratio). The feature "
+                            "'INS/LINS 4 Hz amplitude ratio (estimated rate over LINS, uncorrected)' of the tables "
+                            "above is the same ratio without that correction, as the on-board rate shows it",
               id="ins-lins-ratio", fmt=".3g")
     _figure(rep, "spectrogram", res / "figures" / "spectrogram.png", "analyse_spectra")
     _figure(rep, "tvc_check", res / "figures" / "tvc_check.png", "analyse_spectra")
@@ -733,7 +744,7 @@ def _fit_figure(sec, hyps: dict, window, observables=("a4",)) -> None:
             a.grid(alpha=0.3, which="both")
         for a in list(block.flat)[len(names):]:
             a.set_visible(False)
-        block[0, 0].set_ylabel(f"{_label(feat)} ({unit})", fontsize=9)
+        block[0, 0].set_ylabel(f"{_label(feat)}\n({unit})", fontsize=9)
     handles, labels = [], []
     for a in ax.flat:
         for hd, lb in zip(*a.get_legend_handles_labels()):
@@ -763,7 +774,8 @@ def _levels_figure(sec, ep: Path, observables) -> None:
     obs_all = [str(o) for o in e["observable"].values]
     observables = [o for o in observables if o in obs_all] or obs_all
     plt = _plt()
-    fig, ax = plt.subplots(1, len(observables), figsize=(min(4.6 * len(observables), 9.9), 3.4), squeeze=False)
+    fig, ax = plt.subplots(1, len(observables), figsize=(max(min(4.6 * len(observables), 9.9), 6.0), 3.8),
+                           squeeze=False)
     for a, o in zip(ax[0], observables):
         fl = float(np.exp(e["primary_flight"].sel(observable=o)))
         groups = [("nominal", np.exp(e["primary_nominal_members"].sel(observable=o).values), "tab:blue"),
@@ -789,8 +801,9 @@ def _levels_figure(sec, ep: Path, observables) -> None:
         a.tick_params(labelsize=9)
         a.grid(alpha=0.3, which="both", axis="y")
         del div
-    ax[0, 0].legend(fontsize=9, loc="best")
-    fig.tight_layout()
+    handles, labels = ax[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=9, frameon=False)  # below the data
+    fig.tight_layout(rect=(0, 0.1, 1, 1))
     sec.figure(fig, "The discrepant observable(s) in flight (black line) against each member of the nominal "
                     "reconstruction and of the extended model (nominal plus the named cause at its posterior median); "
                     "bars are the ensemble medians; a member more than "
