@@ -38,6 +38,7 @@ COMMANDS = {
     "verify": "archive",
     "campaign": "campaign",
     "validation": "validation",
+    "mission": "mission",
 }
 
 _THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "VECLIB_MAXIMUM_THREADS",

@@ -1,0 +1,42 @@
+"""``postflight mission check``: validate a mission file and every vehicle file it names before any stage runs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..vehicle.check import check_mission
+
+__all__ = ["register_cli"]
+
+
+def _cmd_check(args) -> int:
+    bad = 0
+    for path in args.missions:
+        problems = check_mission(path, trajectory=not args.no_trajectory)
+        for p in problems:
+            print(p)
+        if problems:
+            bad += 1
+            print(f"{path}: {len(problems)} problem{'s' if len(problems) > 1 else ''}")
+        else:
+            print(f"{path}: ok (schema, units, vehicle files, grids over the flight, FEM consistency"
+                  + ("" if args.no_trajectory else ", aerodynamics over the pre-flight trajectory's Mach range") + ")")
+    return 1 if bad else 0
+
+
+def register_cli(subparsers) -> None:
+    """Add ``postflight mission check``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``postflight`` command's sub-parsers.
+    """
+    p = subparsers.add_parser("mission", help="check a mission's vehicle model (postflight mission check)")
+    sub = p.add_subparsers(dest="mission_command", required=True)
+    c = sub.add_parser("check", help="validate a mission file and its vehicle files; one line per problem, exit 1 "
+                                     "if any (docs/vehicle-files.md)")
+    c.add_argument("missions", nargs="+", type=Path, metavar="MISSION.yaml", help="mission files")
+    c.add_argument("--no-trajectory", action="store_true",
+                   help="skip flying the pre-flight trajectory (the Mach coverage of the aerodynamic tables)")
+    c.set_defaults(func=_cmd_check)
