@@ -108,3 +108,13 @@ def test_every_unit_the_missions_give_is_the_one_the_code_reads():
                 if isinstance(e, dict) and "unit" in e:
                     assert key in EXPECTED_UNITS.get(sec, {}), f"{name}: {sec}.{key} has no expected unit in the checker"
                     assert e["unit"] == EXPECTED_UNITS[sec][key][0]
+
+
+def test_every_stage_refuses_a_unit_it_would_misread(tmp_path):
+    from postflight.errors import MissionError
+    from postflight.vehicle.mission import load_mission
+
+    path = _copy(tmp_path)
+    _edit(path, lambda s: s["sensors"]["ins_station"].update(unit="cm"))
+    with pytest.raises(MissionError, match=r"X.yaml: key sensors.ins_station: unit 'cm', expected 'm'"):
+        load_mission(path)

@@ -36,7 +36,7 @@ import xarray as xr
 from ..config import load_yaml, validate
 from ..errors import ConfigError, MissionError
 
-__all__ = ["EXPECTED_UNITS", "FILE_FORMATS", "check_mission"]
+__all__ = ["EXPECTED_UNITS", "FILE_FORMATS", "check_mission", "unit_problems"]
 
 #: section -> key -> the units the code reads the value in (first: the canonical one).
 EXPECTED_UNITS: dict[str, dict[str, tuple[str, ...]]] = {
@@ -272,6 +272,33 @@ def _check_fem(spec, entry, end, length, out) -> None:
                        f"{x[0]:g}-{x[-1]:g} m")
 
 
+def unit_problems(spec: dict, path) -> list[str]:
+    """One line per quantity whose unit is not the one the code reads it in (:data:`EXPECTED_UNITS`).
+
+    Parameters
+    ----------
+    spec : dict
+        A mission file's content.
+    path : path-like
+        The mission file (named in the lines).
+
+    Returns
+    -------
+    list of str
+    """
+    out = []
+    for sec, keys in EXPECTED_UNITS.items():
+        section = spec.get(sec)
+        if not isinstance(section, dict):
+            continue
+        for key, units in keys.items():
+            e = section.get(key)
+            if isinstance(e, dict) and "unit" in e and str(e["unit"]) not in units:
+                out.append(f"{path}: key {sec}.{key}: unit {e['unit']!r}, expected {units[0]!r} (the code reads the "
+                           f"value in {units[0]}; convert it)")
+    return out
+
+
 def check_mission(path, *, trajectory: bool = True) -> list[str]:
     """Every problem of a mission file and its vehicle files, one line each (module docstring).
 
@@ -301,12 +328,7 @@ def check_mission(path, *, trajectory: bool = True) -> list[str]:
         validate(spec, "mission", path)
     except (ConfigError, MissionError) as e:
         out.append(str(e))
-    for sec, keys in EXPECTED_UNITS.items():
-        for key, units in keys.items():
-            e = (spec.get(sec) or {}).get(key) if isinstance(spec.get(sec), dict) else None
-            if isinstance(e, dict) and "unit" in e and str(e["unit"]) not in units:
-                out.append(f"{path}: key {sec}.{key}: unit {e['unit']!r}, expected {units[0]!r} (the code reads the "
-                           f"value in {units[0]}; convert it)")
+    out += unit_problems(spec, path)
     for sec, key in _POSITIVE:
         v = _value(spec, sec, key)
         if v is not None and np.any(np.asarray(v) <= 0):

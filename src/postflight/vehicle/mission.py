@@ -447,6 +447,11 @@ def load_mission(path) -> Mission:
         raise
     except Exception as e:  # ConfigError from validate: re-type as MissionError
         raise MissionError(str(e)) from e
+    from .check import unit_problems  # the unit the code reads each quantity in; never a silent misreading
+
+    bad_units = unit_problems(data, path)
+    if bad_units:
+        raise MissionError("; ".join(bad_units))
     stations = data["sensors"]["accelerometer_stations"]["value"]
     if not isinstance(stations, list) or len(stations) < 4:
         raise MissionError(f"{path}: key sensors.accelerometer_stations: expected at least 4 stations")
