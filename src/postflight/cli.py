@@ -39,6 +39,7 @@ COMMANDS = {
     "campaign": "campaign",
     "validation": "validation",
     "mission": "mission",
+    "oma": "oma",
 }
 
 _THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "VECLIB_MAXIMUM_THREADS",

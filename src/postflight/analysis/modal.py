@@ -222,18 +222,20 @@ def _poles_from_z(z: np.ndarray, shapes: np.ndarray, fs: float, order: int) -> P
     return Poles(int(order), w / (2 * np.pi), -lam.real / w, sh)
 
 
-def _check_y(y, name="y") -> np.ndarray:
+def _check_y(y, name="y", *, gaps=False) -> np.ndarray:
     y = np.asarray(y, dtype=float)
     if y.ndim == 1:
         y = y[:, None]
     if y.ndim != 2:
         raise ValueError(f"{name} must be (n_samples, n_channels), got shape {y.shape}")
-    if not np.all(np.isfinite(y)):
-        raise ValueError(f"{name} contains NaN or inf; identify on gap-free windows")
+    if np.any(np.isinf(y)) or (not gaps and not np.all(np.isfinite(y))):
+        raise ValueError(f"{name} contains NaN or inf; identify on gap-free windows (or pass gaps=True for NaN gaps)")
+    if gaps and np.any(np.all(~np.isfinite(y), axis=0)):
+        raise ValueError(f"{name}: a channel has no finite sample")
     return y
 
 
-def output_correlations(y, max_lag, refs=None):
+def output_correlations(y, max_lag, refs=None, *, gaps=False):
     """Unbiased output correlation matrices ``R_k = E[y(t+k) y_ref(t)^T]``, ``k = 0..max_lag``.
 
     Parameters
@@ -244,27 +246,42 @@ def output_correlations(y, max_lag, refs=None):
         Largest lag, samples.
     refs : sequence of int, optional
         Reference channels (columns of ``R_k``); ``None`` uses all channels.
+    gaps : bool
+        Allow NaN samples (gaps): each lag product is averaged over the pairs of samples that
+        are both present, ``R_k = sum m_i(t+k) m_j(t) y_i(t+k) y_j(t) / sum m_i(t+k) m_j(t)``
+        with ``m`` the presence mask (the mean is that of the present samples). Without gaps it
+        is the estimator above, to rounding.
 
     Returns
     -------
     ndarray, shape (max_lag + 1, n_channels, n_refs), [u]^2
     """
-    y = _check_y(y)
+    y = _check_y(y, gaps=gaps)
     n, l = y.shape
     max_lag = int(max_lag)
     if not 0 < max_lag < n:
         raise ValueError(f"max_lag must be in (0, {n}) samples, got {max_lag}")
     refs = list(range(l)) if refs is None else [int(r) for r in refs]
-    y = y - y.mean(axis=0)
     nfft = int(2 ** np.ceil(np.log2(n + max_lag + 1)))
-    fy = np.fft.rfft(y, nfft, axis=0)
-    cross = fy[:, :, None] * np.conj(fy[:, None, refs])
-    r = np.fft.irfft(cross, nfft, axis=0)[: max_lag + 1]
-    return r / (n - np.arange(max_lag + 1))[:, None, None]
+    present = np.isfinite(y)
+    if present.all():
+        y = y - y.mean(axis=0)
+        fy = np.fft.rfft(y, nfft, axis=0)
+        cross = fy[:, :, None] * np.conj(fy[:, None, refs])
+        r = np.fft.irfft(cross, nfft, axis=0)[: max_lag + 1]
+        return r / (n - np.arange(max_lag + 1))[:, None, None]
+    m = present.astype(float)
+    y = np.where(present, y - np.nanmean(y, axis=0), 0.0)
+    fy, fm = np.fft.rfft(y, nfft, axis=0), np.fft.rfft(m, nfft, axis=0)
+    num = np.fft.irfft(fy[:, :, None] * np.conj(fy[:, None, refs]), nfft, axis=0)[: max_lag + 1]
+    cnt = np.rint(np.fft.irfft(fm[:, :, None] * np.conj(fm[:, None, refs]), nfft, axis=0)[: max_lag + 1])
+    if np.any(cnt < 1):
+        raise ValueError(f"the gaps leave no pair of samples at some lag <= {max_lag}: shorten the lags or fill the gaps")
+    return num / cnt
 
 
 # ----------------------------------------------------------------------------- SSI-COV
-def ssi_cov(y, fs, *, block_rows, orders):
+def ssi_cov(y, fs, *, block_rows, orders, gaps=False):
     """Covariance-driven stochastic subspace identification.
 
     The block Toeplitz matrix of output correlations
@@ -286,6 +303,8 @@ def ssi_cov(y, fs, *, block_rows, orders):
         of the lowest mode of interest is enough.
     orders : sequence of int
         Model orders (state dimensions); even values give pairs of poles.
+    gaps : bool
+        Allow NaN gaps in ``y`` (correlations over the present pairs, :func:`output_correlations`).
 
     Returns
     -------
@@ -293,7 +312,7 @@ def ssi_cov(y, fs, *, block_rows, orders):
         ``method = "ssi"``, one :class:`Poles` per order.
     """
     fs = float(fs)
-    y = _check_y(y)
+    y = _check_y(y, gaps=gaps)
     n, l = y.shape
     i = int(block_rows)
     orders = [int(o) for o in orders]
@@ -301,7 +320,7 @@ def ssi_cov(y, fs, *, block_rows, orders):
         raise ValueError(f"block_rows must be >= 1 and 2*block_rows < n_samples={n}, got {i}")
     if not orders or min(orders) < 1 or max(orders) > l * (i - 1):
         raise ValueError(f"orders must lie in [1, n_channels*(block_rows-1) = {l * (i - 1)}], got {orders}")
-    r = output_correlations(y, 2 * i)
+    r = output_correlations(y, 2 * i, gaps=gaps)
     # T[a, b] = R[i + a - b]: block rows a = 0..i-1, block columns b = 0..i-1
     idx = i + np.arange(i)[:, None] - np.arange(i)[None, :]
     t = r[idx].transpose(0, 2, 1, 3).reshape(l * i, l * i)
@@ -427,7 +446,7 @@ def stabilisation(result, *, df=0.01, dz=0.05, dmac=0.02, min_stable=None, freq_
 
 
 # ----------------------------------------------------------------------------- NExT + CE
-def next_correlations(y, fs, ref_channels, max_lag):
+def next_correlations(y, fs, ref_channels, max_lag, *, gaps=False):
     """Natural Excitation Technique: output correlation functions as free decays.
 
     Under broadband excitation the correlation ``R_jr(tau) = E[y_j(t + tau) y_r(t)]``
@@ -443,6 +462,8 @@ def next_correlations(y, fs, ref_channels, max_lag):
         Reference channel(s).
     max_lag : float, s
         Longest lag.
+    gaps : bool
+        Allow NaN gaps in ``y`` (see :func:`output_correlations`).
 
     Returns
     -------
@@ -450,11 +471,11 @@ def next_correlations(y, fs, ref_channels, max_lag):
         Correlations at lags ``k / fs``, ``k = 0..round(max_lag fs)`` (lag 0 first).
     """
     refs = [int(ref_channels)] if np.ndim(ref_channels) == 0 else [int(r) for r in ref_channels]
-    y = _check_y(y)
+    y = _check_y(y, gaps=gaps)
     for r in refs:
         if not 0 <= r < y.shape[1]:
             raise ValueError(f"ref_channels entry {r} outside [0, {y.shape[1]})")
-    return output_correlations(y, int(round(max_lag * float(fs))), refs)
+    return output_correlations(y, int(round(max_lag * float(fs))), refs, gaps=gaps)
 
 
 def _complex_exponential(h: np.ndarray, fs: float, order: int, lag_step: int = 1) -> Poles:
