@@ -29,6 +29,7 @@ COMMANDS = {
     "spectra": "spectra",
     "stability": "stability",
     "reconstruct": "reconstruct",
+    "reconstruct-wind": "wind_reconstruction",
     "hypothesis": "hypothesis",
     "verdict": "verdict",
     "report": "report",

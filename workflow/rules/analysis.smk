@@ -115,3 +115,28 @@ rule analyse_stability:
     shell:
         "postflight --threads {threads} stability {input.mission} --trajectory {input.trajectory}"
         " --out {output.stability} --figure-dir results/{wildcards.mission}/figures > {log} 2>&1"
+
+
+rule reconstruct_wind:
+    input:
+        mission=mission_file,
+        level1="results/{mission}/level1.nc",
+        trajectory="results/{mission}/trajectory.nc",
+        sounding="results/{mission}/sounding.dat",
+        code=stage_code("wind_reconstruction"),
+    output:
+        reconstruction="results/{mission}/wind_reconstruction.nc",
+    log:
+        "logs/{mission}/reconstruct_wind.log",
+    benchmark:
+        "benchmarks/{mission}/reconstruct_wind.tsv"
+    conda:
+        "../envs/postflight.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "postflight --threads {threads} reconstruct-wind {input.mission} --level1 {input.level1}"
+        " --trajectory {input.trajectory} --sounding {input.sounding}"
+        " --out {output.reconstruction} > {log} 2>&1"
