@@ -101,8 +101,8 @@ def test_dry_run_job_list():
     r = _smk(ROOT, "-n", "--forceall")
     jobs = _jobs(r.stdout + r.stderr)
     expected = {"synthesize_flight", "decode_telemetry", "compute_trajectory", "compute_wind", "identify_modes",
-                "analyse_spectra", "analyse_stability", "reconstruct", "verdict", "report", "archive", "campaign",
-                "all"}
+                "analyse_spectra", "analyse_stability", "reconstruct", "verdict", "report", "check_report", "archive",
+                "campaign", "all"}
     assert expected <= set(jobs), jobs
     assert jobs["simulate_hypothesis"] == 6 * N_MISSIONS
 
@@ -171,8 +171,8 @@ def test_changing_one_hypothesis_reruns_it_verdict_and_report_only(fake_run):
         out = r.stdout + r.stderr
         jobs = _jobs(out)
         n = N_MISSIONS
-        assert jobs == {"simulate_hypothesis": n, "verdict": n, "report": n, "archive": n, "campaign": 1,
-                        "all": 1}, jobs
+        assert jobs == {"simulate_hypothesis": n, "verdict": n, "report": n, "check_report": n, "archive": n,
+                        "campaign": 1, "all": 1}, jobs
         assert re.search(r"postflight --threads \d+ hypothesis delay ", out)
     finally:
         cfg_path.write_text(original)

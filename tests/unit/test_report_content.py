@@ -228,6 +228,16 @@ def _results(tmp_path, *, verdict="cause", elastic=True, truth_ok=True):
                coords={"time": [10.0, 30.0]}).to_netcdf(res / "stability.nc")
     xr.Dataset({"wind_pitch_meso": ("t", [1.0, -1.0]), "wind_yaw_meso": ("t", [0.5, -0.5])},
                attrs={"meso_rms_m_s": 1.3, "seed": 2012}).to_netcdf(res / "wind.nc")
+    tw = np.arange(6.0, 116.0, 0.2)
+    wn = np.column_stack([3.0 * np.sin(tw / 9.0), 10.0 * np.cos(tw / 15.0)])
+    xr.Dataset({"wind_normal_lowfreq": (("time", "plane"), wn, {"units": "m s-1"}),
+                "wind_normal_lowfreq_std": (("time", "plane"), np.full(wn.shape, 0.5), {"units": "m s-1"}),
+                "alpha": (("time", "plane"), wn / 400.0, {"units": "degree"}),
+                "nis": (("time", "plane"), np.full(wn.shape, 1.8), {"units": "1"}),
+                "altitude": ("time", 0.5 * 9.81 * tw**2 / 3.0, {"units": "m"})},
+               coords={"time": tw, "plane": ["pitch", "yaw"]},
+               attrs={"nis_dof": 2, "nis_band_95": [0.0506, 7.378], "nis_fraction_inside_95_pitch": 0.93,
+                      "nis_fraction_inside_95_yaw": 0.91}).to_netcdf(res / "wind_reconstruction.nc")
     truth = res / "truth" / "truth.nc"
     truth.parent.mkdir(exist_ok=True)
     if truth_ok:

@@ -336,6 +336,7 @@ def mission_results(wildcards):
             "verdict.json",
             "verdict.nc",
             "extended.nc",
+            "wind_reconstruction.nc",
         )
     ] + [f"results/{m}/hypotheses/{h}.json" for h in HYPOTHESES]
 

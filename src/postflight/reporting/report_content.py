@@ -531,7 +531,66 @@ def _aeroelastic_section(rep, res: Path, band) -> None:
     else:
         _missing(sec, "compute_wind", wp)
     _figure(rep, "wind_efficiency", res / "figures" / "wind_efficiency.png", "compute_wind")
+    _wind_reconstruction(sec, res)
     _elastic_rate_figure(rep, res / "extended.nc", band)
+
+
+def _wind_reconstruction(sec, res: Path) -> None:
+    """The low-frequency wind the vehicle flew, reconstructed from the telemetry, against the sounding's."""
+    wp = res / "wind_reconstruction.nc"
+    if not wp.is_file():
+        _missing(sec, "reconstruct_wind", wp)
+        return
+    with xr.open_dataset(wp) as w:
+        w = w.load()
+    sounding = None
+    if (res / "wind.nc").is_file():
+        with xr.open_dataset(res / "wind.nc") as s:
+            if all(k in s for k in ("wind_pitch", "wind_yaw", "trajectory_altitude")):
+                sounding = s.load()
+    plt = _plt()
+    fig, ax = plt.subplots(1, 2, figsize=(9.0, 5.0), sharey=True)
+    h = w["altitude"].values / 1e3
+    for a, p in zip(ax, ("pitch", "yaw")):
+        m = w["wind_normal_lowfreq"].sel(plane=p).values
+        sd = w["wind_normal_lowfreq_std"].sel(plane=p).values
+        a.fill_betweenx(h, m - 2 * sd, m + 2 * sd, color="tab:orange", alpha=0.25, lw=0,
+                        label="reconstructed, +-2 sigma")
+        a.plot(m, h, color="tab:orange", lw=1.4, label="reconstructed (wavelengths > 2 km)")
+        if sounding is not None:
+            a.plot(sounding[f"wind_{p}"].values, sounding["trajectory_altitude"].values / 1e3, "k--", lw=1.0,
+                   label="sounding handed over")
+        a.set_xlabel(f"wind normal to the body, {p} (m/s)", fontsize=9)
+        a.set_ylim(0, min(float(np.nanmax(h)), 40.0))
+        a.grid(alpha=0.3)
+        a.tick_params(labelsize=9)
+    ax[0].set_ylabel("altitude (km)", fontsize=9)
+    handles, labels = ax[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    sec.figure(fig, "Low-frequency wind the vehicle flew, reconstructed from the telemetry by a Kalman filter and "
+                    "Rauch-Tung-Striebel smoother on the rigid-body dynamics (attitude error and drift velocity "
+                    "measured, TVC command as input; docs/wind-reconstruction.md), low-passed to wavelengths above "
+                    "2 km, against the sounding handed over with the telemetry (the paper's reconstructed vs measured "
+                    "wind; wind_reconstruction.nc, wind.nc).", id="wind-reconstruction")
+    plt.close(fig)
+    band = w.attrs.get("nis_band_95")
+    rows = []
+    for p in ("pitch", "yaw"):
+        nis = w["nis"].sel(plane=p).values
+        rows.append({"plane": p, "NIS inside its 95 % band": w.attrs.get(f"nis_fraction_inside_95_{p}"),
+                     "mean NIS": float(np.nanmean(nis)), "expected mean (dof)": w.attrs.get("nis_dof"),
+                     "RMS reconstructed - sounding (m/s)": float(np.sqrt(np.nanmean(
+                         (w["wind_normal_lowfreq"].sel(plane=p).values - np.interp(
+                             w["time"].values, sounding["time"].values, sounding[f"wind_{p}"].values)) ** 2)))
+                     if sounding is not None else None,
+                     "max |angle of attack| (deg)": float(np.nanmax(np.abs(w["alpha"].sel(plane=p).values)))})
+    lo_hi = f"{float(band[0]):.3g}-{float(band[1]):.3g}" if band is not None else "n/a"
+    sec.table(rows, caption=f"Consistency of the wind reconstruction: normalised innovations squared inside their "
+                            f"95 % chi-square band ({lo_hi}; a filter consistent with its stated noise has 95 % inside "
+                            "and a mean equal to the number of measurements); the difference from the sounding is the "
+                            "low-frequency wind the sounding missed (wind_reconstruction.nc)",
+              id="wind-reconstruction-consistency", fmt=".3g")
 
 
 def _elastic_rate_figure(rep, ep: Path, band) -> None:
