@@ -21,6 +21,7 @@ COMMANDS = {
     "flown-wind": "synth",
     "ingest": "decode",
     "decode": "decode",
+    "level1": "decode",
     "trajectory-fit": "trajectory",
     "trajectory": "trajectory",
     "wind": "wind",

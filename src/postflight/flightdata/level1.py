@@ -154,7 +154,8 @@ def validate_level1(groups: dict, source="<level-1>") -> dict:
     return groups
 
 
-def write_level1(groups: dict, quality: dict, path, *, config=None, inputs=(), quality_path=None) -> Path:
+def write_level1(groups: dict, quality: dict, path, *, config=None, inputs=(), quality_path=None,
+                 source: str = "PFTM-1 telemetry decoded by postflight.flightdata.telemetry") -> Path:
     """Write the level-1 NetCDF file (and optionally ``decode_quality.json``).
 
     Parameters
@@ -171,6 +172,8 @@ def write_level1(groups: dict, quality: dict, path, *, config=None, inputs=(), q
         Input files hashed into the provenance attributes.
     quality_path : str or Path, optional
         Where to write the quality record as JSON (``results/{mission}/decode_quality.json``).
+    source : str
+        The ``source`` attribute (where the samples come from).
 
     Returns
     -------
@@ -180,7 +183,7 @@ def write_level1(groups: dict, quality: dict, path, *, config=None, inputs=(), q
     lv = validate_level1(to_level1(groups), "<decoded>")
     path = Path(path)
     common = dict(title="postflight level-1 flight data",
-                  source="PFTM-1 telemetry decoded by postflight.flightdata.telemetry", config=config,
+                  source=source, config=config,
                   inputs=inputs)
     root = xr.Dataset(attrs={"decode_quality": json.dumps(quality, sort_keys=True),
                              "groups": " ".join(GROUPS)})

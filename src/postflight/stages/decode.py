@@ -170,6 +170,19 @@ def _cmd_decode(args) -> int:
     return 0
 
 
+def _cmd_level1_from_csv(args) -> int:
+    from ..flightdata.csv_level1 import read_csv_directory
+
+    groups, quality = read_csv_directory(args.directory)
+    files = sorted(str(p) for p in Path(args.directory).glob("*.csv"))
+    level1.write_level1(groups, quality, args.out, quality_path=args.quality, inputs=files,
+                        source=f"CSV channel groups converted by postflight level1 from-csv ({args.directory})")
+    ch = quality["channels"]
+    print(f"{args.out}: " + ", ".join(f"{g} {c['samples']} samples ({c['missing_samples']} missing)"
+                                      for g, c in ch.items()))
+    return 0
+
+
 def register_cli(subparsers) -> None:
     """Add ``postflight ingest`` (rule ``decode_telemetry``) and ``postflight decode``.
 
@@ -197,3 +210,12 @@ def register_cli(subparsers) -> None:
                    help="mission file whose analysis windows (diagnosis.*_window) and flight duration "
                         "(trajectory.end_time) the time coverage is checked against (default: no check)")
     p.set_defaults(func=_cmd_decode)
+
+    p = subparsers.add_parser("level1", help="level-1 conversions (postflight level1 from-csv)")
+    sub = p.add_subparsers(dest="level1_command", required=True)
+    c = sub.add_parser("from-csv", help="level-1 NetCDF from gnc.csv, lins.csv, acc.csv (columns 'name [unit]'; "
+                                        "postflight.flightdata.csv_level1, docs/level1.md)")
+    c.add_argument("directory", type=Path, help="directory holding gnc.csv, lins.csv and acc.csv")
+    c.add_argument("--out", type=Path, required=True, help="level-1 NetCDF file to write")
+    c.add_argument("--quality", type=Path, default=None, help="decode_quality.json to write (samples, missing)")
+    c.set_defaults(func=_cmd_level1_from_csv)
