@@ -118,3 +118,15 @@ def test_every_stage_refuses_a_unit_it_would_misread(tmp_path):
     _edit(path, lambda s: s["sensors"]["ins_station"].update(unit="cm"))
     with pytest.raises(MissionError, match=r"X.yaml: key sensors.ins_station: unit 'cm', expected 'm'"):
         load_mission(path)
+
+
+def test_mission_plot_draws_the_model_on_one_page(tmp_path):
+    import re
+
+    out = tmp_path / "model.html"
+    assert cli.main(["mission", "plot", str(MISSIONS / "VV01.yaml"), "--out", str(out)]) == 0
+    text = out.read_text()
+    assert re.findall(r'<figure id="fig-([^"]+)"', text) == ["mass", "aero", "distribution", "cnaphi", "modes"]
+    assert "passes (postflight mission check)" in text
+    assert "vehicle.liftoff_mass" in text and "public: VV01 lift-off mass" in text
+    assert '<table id="slopes">' in text

@@ -1,4 +1,4 @@
-"""``postflight mission check``: validate a mission file and every vehicle file it names before any stage runs."""
+"""``postflight mission check`` and ``postflight mission plot``: validate a mission's vehicle model, and draw it."""
 
 from __future__ import annotations
 
@@ -24,8 +24,15 @@ def _cmd_check(args) -> int:
     return 1 if bad else 0
 
 
+def _cmd_plot(args) -> int:
+    from ..reporting.mission_plot import write_mission_plot
+
+    print(write_mission_plot(args.mission, args.out))
+    return 0
+
+
 def register_cli(subparsers) -> None:
-    """Add ``postflight mission check``.
+    """Add ``postflight mission check`` and ``postflight mission plot``.
 
     Parameters
     ----------
@@ -40,3 +47,8 @@ def register_cli(subparsers) -> None:
     c.add_argument("--no-trajectory", action="store_true",
                    help="skip flying the pre-flight trajectory (the Mach coverage of the aerodynamic tables)")
     c.set_defaults(func=_cmd_check)
+    c = sub.add_parser("plot", help="one HTML page drawing the vehicle model: mass, thrust, aerodynamics, "
+                                    "CNalphaPhi, modes and slopes at the sensors, constants with sources")
+    c.add_argument("mission", type=Path, metavar="MISSION.yaml", help="mission file")
+    c.add_argument("--out", type=Path, required=True, help="HTML page to write")
+    c.set_defaults(func=_cmd_plot)
