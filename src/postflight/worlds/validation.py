@@ -939,12 +939,14 @@ vertical-align:top}}th{{background:#eee}}td{{max-width:28em;overflow-wrap:anywhe
 <p>{s['overall']['n']} cases; a case is right when the verdict's outcome is its expected one (docs/validation.md):
 a listed cause or pair named exactly (zero or reduced damping: nothing or <code>modal_damping</code>), none named for
 <code>none</code> and the unmodelled effects. Proportions with Wilson 95 % intervals.</p>
+<div id="summary" style="border:2px solid #0b5394;background:#eef4fb;padding:.2em 1em;margin:1em 0">
 <h2>Headline</h2><ul><li><b>all</b>: {_fmt_rate(s['overall'])}</li>{head}</ul>
 <p>Scored on the causes the flight shows (beside the strict score above, never in its place): a hidden cause
 shows when removing it alone changes the truth's 4 Hz level or rigid-band nozzle level by a factor
 {SHOWN_RATIO} or more (a divergent delay masks a wind beside it); the verdict must name every cause that shows and
 no cause that is not hidden.</p>
 <ul>{"".join(f"<li><b>{html.escape(p)}</b>: {_fmt_rate(d)}" + (f" ({d['unknown']} cases not known: a synth without one of their causes is missing)" if d["unknown"] else "") + "</li>" for p, d in s["shown"].items())}</ul>
+</div>
 {"<p><b>Cases without a score:</b> " + html.escape(", ".join(failed)) + "</p>" if failed else ""}
 <h2>Confusion matrix</h2><p>Rows: the truth's kind; columns: the verdict's outcome, or the named cause(s) when it
 names one.</p><table>{conf}</table>
