@@ -30,6 +30,7 @@ COMMANDS = {
     "stability": "stability",
     "reconstruct": "reconstruct",
     "reconstruct-wind": "wind_reconstruction",
+    "reconstruct-modal-force": "modal_force",
     "hypothesis": "hypothesis",
     "verdict": "verdict",
     "report": "report",

@@ -140,3 +140,28 @@ rule reconstruct_wind:
         "postflight --threads {threads} reconstruct-wind {input.mission} --level1 {input.level1}"
         " --trajectory {input.trajectory} --sounding {input.sounding}"
         " --out {output.reconstruction} > {log} 2>&1"
+
+
+rule reconstruct_modal_force:
+    input:
+        mission=mission_file,
+        level1="results/{mission}/level1.nc",
+        trajectory="results/{mission}/trajectory.nc",
+        modes="results/{mission}/modes.nc",
+        code=stage_code("modal_force"),
+    output:
+        modal_force="results/{mission}/modal_force.nc",
+    log:
+        "logs/{mission}/reconstruct_modal_force.log",
+    benchmark:
+        "benchmarks/{mission}/reconstruct_modal_force.tsv"
+    conda:
+        "../envs/postflight.yaml"
+    threads: 1
+    resources:
+        mem_mb=1500,
+        runtime=10,
+    shell:
+        "postflight --threads {threads} reconstruct-modal-force {input.mission} --level1 {input.level1}"
+        " --trajectory {input.trajectory} --modes {input.modes}"
+        " --out {output.modal_force} > {log} 2>&1"
