@@ -79,7 +79,7 @@ from .modal import track_frequency
 from .spectral import tracked_bandpass_envelope
 from .wind_reconstruction import _discretise, kalman_filter, rts_smoother
 
-__all__ = ["ModalForce", "reconstruct_modal_force", "mode1_frequency_track", "sliding_rms", "meso_band_rms",
+__all__ = ["ModalForce", "reconstruct_modal_force", "modal_observer", "mode1_frequency_track", "sliding_rms", "meso_band_rms",
            "log_correlation", "PLANES"]
 
 log = logging.getLogger(__name__)
@@ -310,6 +310,97 @@ def _rate_of(ds, fallback):
         return float(1.0 / np.median(np.diff(t))) if t.size > 1 else fallback
 
 
+def modal_observer(z, rate, w, zeta, slope, phi, R, qc_force, tau_force, *, tvc_gf=None, beta=None, rigid_alpha=None,
+                   rigid_beta=None, mu_alpha=None, mu_c=None, aero_gf=None, qc_rigid=None, tau_rigid=2.0,
+                   q_sigma=1.0, force_sigma=1.0):
+    """Kalman filter + RTS smoother of one mode with its generalised force as a Gauss-Markov state.
+
+    States ``[q, q', F, r]``: ``q'' = -w^2 q - 2 zeta w q' + tvc_gf beta + F``,
+    ``F' = -F / tau_force + w_F`` (white ``w_F`` of intensity ``qc_force``),
+    ``r' = -r / tau_rigid + mu_alpha F / aero_gf - mu_c beta`` (the rigid rate beside the mode).
+    Measurements per sample: a rate sensor ``r + slope q'`` and accelerometers
+    ``phi_s q'' + rigid_alpha_s F / aero_gf + rigid_beta_s beta``.  Every coefficient may vary
+    per sample; a coefficient left None is zero.
+
+    Parameters
+    ----------
+    z : ndarray (n, 1 + n_acc)
+        Rate (rad/s) then accelerations (m s-2); rows with a NaN are not used.
+    rate : float, Hz
+        Sampling rate of ``z``.
+    w : array (n,), rad/s
+        Modal circular frequency.
+    zeta : array (n,), 1
+        Modal damping ratio.
+    slope : array (n,), rad m-1 kg-1/2
+        Mode slope at the rate sensor.
+    phi : array (n, n_acc), kg-1/2
+        Mode shape at the accelerometers.
+    R : array (n, 1 + n_acc)
+        Measurement noise variances (rad2 s-2, m2 s-4).
+    qc_force : array (n,), m2 kg s-5
+        Intensity of the force's white driving noise.
+    tau_force : array (n,), s
+        Correlation time of the force.
+    tvc_gf : array (n,), m kg1/2 s-2 rad-1, optional
+        Modal forcing per rad of nozzle deflection.
+    beta : array (n,), rad, optional
+        Nozzle deflection (known input).
+    rigid_alpha, rigid_beta : array (n, n_acc), m s-2 rad-1, optional
+        Rigid lateral acceleration per rad of incidence and of deflection at each accelerometer.
+    mu_alpha, mu_c : array (n,), s-2, optional
+        Rigid angular acceleration per rad of incidence and of deflection.
+    aero_gf : array (n,), m kg1/2 s-2 rad-1, optional
+        Modal forcing per rad of incidence (the incidence in the band is ``F / aero_gf``; NaN or
+        None: no incidence terms).
+    qc_rigid : array (n,), rad2 s-3, optional
+        White angular acceleration of the rigid rate.
+    tau_rigid : float, s
+        Leak of the rigid rate (below the band).
+    q_sigma, force_sigma : float, m kg1/2 and m kg1/2 s-2
+        Prior 1-sigma of ``q`` (and ``q' = w q``) and of ``F``.
+
+    Returns
+    -------
+    postflight.analysis.wind_reconstruction.KalmanResult
+        Filtered and smoothed states.
+    """
+    z = np.asarray(z, float)
+    n, nz = z.shape
+    nacc = nz - 1
+    vec = lambda a: np.zeros(n) if a is None else np.broadcast_to(np.asarray(a, float), (n,))  # noqa: E731
+    mat = lambda a: np.zeros((n, nacc)) if a is None else np.broadcast_to(np.asarray(a, float), (n, nacc))  # noqa: E731
+    w, zeta, slope, qc_force, tau_force = vec(w), vec(zeta), vec(slope), vec(qc_force), vec(tau_force)
+    tvc_gf, beta, mu_alpha, mu_c, qc_rigid = vec(tvc_gf), vec(beta), vec(mu_alpha), vec(mu_c), vec(qc_rigid)
+    phi, rigid_alpha, rigid_beta = mat(phi), mat(rigid_alpha), mat(rigid_beta)
+    gf = np.full(n, np.nan) if aero_gf is None else vec(aero_gf)
+    a_per_f = np.where(np.isfinite(gf) & (gf != 0), 1.0 / np.where(np.isfinite(gf) & (gf != 0), gf, 1.0), 0.0)
+    R = np.broadcast_to(np.asarray(R, float), (n, nz))
+    dt = 1.0 / rate
+    F = np.empty((n, _NX, _NX))
+    G = np.empty((n, _NX, 1))
+    Q = np.empty((n, _NX, _NX))
+    H = np.zeros((n, nz, _NX))
+    Dm = np.zeros((n, nz, 1))
+    for k in range(n):
+        A = np.zeros((_NX, _NX))
+        A[_Q, _QD] = 1.0
+        A[_QD, _Q], A[_QD, _QD], A[_QD, _F] = -w[k] ** 2, -2 * zeta[k] * w[k], 1.0
+        A[_F, _F] = -1.0 / tau_force[k]
+        A[_R, _F], A[_R, _R] = mu_alpha[k] * a_per_f[k], -1.0 / tau_rigid
+        B = np.array([[0.0], [tvc_gf[k]], [0.0], [-mu_c[k]]])
+        F[k], G[k], Q[k] = _discretise(A, B, np.diag([0.0, 0.0, qc_force[k], qc_rigid[k] + 1e-16]), dt)
+        H[k, 0, _QD], H[k, 0, _R] = slope[k], 1.0
+        H[k, 1:] = phi[k][:, None] * A[_QD][None, :]
+        H[k, 1:, _F] += rigid_alpha[k] * a_per_f[k]
+        Dm[k, 1:, 0] = phi[k] * tvc_gf[k] + rigid_beta[k]
+    Rm = np.zeros((n, nz, nz))
+    Rm[:, np.arange(nz), np.arange(nz)] = R
+    P0 = np.diag([q_sigma**2, (q_sigma * np.max(w)) ** 2, force_sigma**2, np.deg2rad(0.05) ** 2])
+    res = kalman_filter(F, Q, H, Rm, z, np.zeros(_NX), P0, u=beta[:, None], G=G, D=Dm)
+    return rts_smoother(res, F)
+
+
 def reconstruct_modal_force(level1, mission, trajectory, *, modes=None, rate=50.0, bandwidth=2.0, envelope_s=2.0,
                             model_error=None, t_start=None, t_end=None, feature_window=None) -> ModalForce:
     """Reconstruct the first-mode modal coordinate, rate and generalised force of each plane.
@@ -435,6 +526,7 @@ def reconstruct_modal_force(level1, mission, trajectory, *, modes=None, rate=50.
     t_a = np.asarray(acc.time.values, float)
     fs_lr, fs_ar = _rate_of(lins, fs_l), _rate_of(acc, fs_a)
     out = {k: np.full((n, 2), np.nan) for k in ("q", "qs", "qd", "qds", "F", "Fs", "nis")}
+    var_meas = np.concatenate([[var_l], np.full(nacc, var_a)])
     results = []
     lo, hi = chi2.ppf([0.025, 0.975], nz)
     frac = np.zeros(2)
@@ -451,31 +543,10 @@ def reconstruct_modal_force(level1, mission, trajectory, *, modes=None, rate=50.
         env = np.column_stack([el, ea]) / np.sqrt(2.0)  # amplitude -> RMS
         env = np.where(np.isfinite(env), env, 0.0)
         beta_u = np.where(np.isfinite(beta), beta, 0.0)
-        F = np.empty((n, _NX, _NX))
-        G = np.empty((n, _NX, 1))
-        Q = np.empty((n, _NX, _NX))
-        H = np.zeros((n, nz, _NX))
-        Dm = np.zeros((n, nz, 1))
-        R = np.zeros((n, nz, nz))
-        for k in range(n):
-            a_per_f = 1.0 / aero_safe[k] if np.isfinite(aero_safe[k]) else 0.0  # in-band alpha per unit F
-            A = np.zeros((_NX, _NX))
-            A[_Q, _QD] = 1.0
-            A[_QD, _Q], A[_QD, _QD], A[_QD, _F] = -w[k] ** 2, -2 * zeta[k] * w[k], 1.0
-            A[_F, _F] = -1.0 / tau_f[k]
-            A[_R, _F], A[_R, _R] = mu_a[k] * a_per_f, -1.0 / tau_r
-            B = np.array([[0.0], [tvc_gf[k]], [0.0], [-mu_c[k]]])
-            F[k], G[k], Q[k] = _discretise(A, B, np.diag([0.0, 0.0, qc_f[k], qc_r[k] + 1e-16]), dt)
-            H[k, 0, _QD], H[k, 0, _R] = slope_lins[k], 1.0
-            H[k, 1:] = phi[k][:, None] * A[_QD][None, :]
-            H[k, 1:, _F] += acc_alpha[k] * a_per_f
-            Dm[k, 1:, 0] = phi[k] * tvc_gf[k] + acc_beta[k]
-            R[k] = np.diag(np.concatenate([[var_l], np.full(nacc, var_a)]) + (model_error * env[k]) ** 2)
-        x0 = np.zeros(_NX)
-        qmax = sig_f / (2 * zeta_s * np.min(w) ** 2)
-        P0 = np.diag([qmax**2, (qmax * np.max(w)) ** 2, sig_f**2, (np.deg2rad(0.05)) ** 2])
-        res = kalman_filter(F, Q, H, R, z, x0, P0, u=beta_u[:, None], G=G, D=Dm)
-        rts_smoother(res, F)
+        res = modal_observer(z, rate, w, zeta, slope_lins, phi, var_meas[None, :] + (model_error * env) ** 2,
+                             qc_f, tau_f, tvc_gf=tvc_gf, beta=beta_u, rigid_alpha=acc_alpha, rigid_beta=acc_beta,
+                             mu_alpha=mu_a, mu_c=mu_c, aero_gf=aero_safe, qc_rigid=qc_r, tau_rigid=tau_r,
+                             q_sigma=sig_f / (2 * zeta_s * np.min(w) ** 2), force_sigma=sig_f)
         results.append(res)
         xs, Ps = res.x_smooth, res.P_smooth
         for key, i in (("q", _Q), ("qd", _QD), ("F", _F)):
