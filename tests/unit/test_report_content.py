@@ -238,6 +238,16 @@ def _results(tmp_path, *, verdict="cause", elastic=True, truth_ok=True):
                coords={"time": tw, "plane": ["pitch", "yaw"]},
                attrs={"nis_dof": 2, "nis_band_95": [0.0506, 7.378], "nis_fraction_inside_95_pitch": 0.93,
                       "nis_fraction_inside_95_yaw": 0.91}).to_netcdf(res / "wind_reconstruction.nc")
+    exc = np.exp(-((tw - 35.0) / 25.0) ** 2)
+    env = np.column_stack([0.05 * exc, 0.06 * exc])
+    xr.Dataset({"force_envelope": (("time", "plane"), env, {"units": "m kg1/2 s-2"}),
+                "equivalent_wind": (("time", "plane"), env / exc[:, None], {"units": "m s-1"}),
+                "excitation": ("time", exc, {"units": "kg1/2 s-1"})},
+               coords={"time": tw, "plane": ["pitch", "yaw"]},
+               attrs={"nis_dof": 7, "nis_band_95": [1.69, 16.0], "nis_fraction_inside_95_pitch": 0.5,
+                      "nis_fraction_inside_95_yaw": 0.4, "envelope_excitation_correlation_pitch": 0.86,
+                      "envelope_excitation_correlation_yaw": 0.81, "feature_window_s": [15.0, 100.0]}
+               ).to_netcdf(res / "modal_force.nc")
     truth = res / "truth" / "truth.nc"
     truth.parent.mkdir(exist_ok=True)
     if truth_ok:
@@ -444,7 +454,9 @@ def test_summary_box_states_observation_verdict_ranges_and_gain(full_report):
     start, items = _summary_items(text)
     assert start < text.index('<nav class="toc">')          # at the top, before the contents
     assert list(items) == ["Observed", "Verdict", "Outside the foreseen scatter or measured ranges",
-                           "Gain of the extended model"]
+                           "Direct evidence from the flight", "Gain of the extended model"]
+    assert "follows the wind's excitation shape pdyn/V CNaPhi_1: r = 0.86 (pitch), 0.81 (yaw) over 15-100 s" in items[
+        "Direct evidence from the flight"]
     a4 = v["discrepancy"]["observables"]["a4"]
     assert f"x{np.exp(a4['log_ratio']):.3g}" in items["Observed"]
     assert "4 Hz (first bending mode) level on the estimated rate over 15-100 s" in items["Observed"]

@@ -337,6 +337,7 @@ def mission_results(wildcards):
             "verdict.nc",
             "extended.nc",
             "wind_reconstruction.nc",
+            "modal_force.nc",
         )
     ] + [f"results/{m}/hypotheses/{h}.json" for h in HYPOTHESES]
 

@@ -532,7 +532,65 @@ def _aeroelastic_section(rep, res: Path, band) -> None:
         _missing(sec, "compute_wind", wp)
     _figure(rep, "wind_efficiency", res / "figures" / "wind_efficiency.png", "compute_wind")
     _wind_reconstruction(sec, res)
+    _modal_force(sec, res)
     _elastic_rate_figure(rep, res / "extended.nc", band)
+
+
+def _modal_force(sec, res: Path) -> None:
+    """The first-mode generalised force reconstructed from the flight, against the wind excitation's shape."""
+    mp = res / "modal_force.nc"
+    if not mp.is_file():
+        _missing(sec, "reconstruct_modal_force", mp)
+        return
+    with xr.open_dataset(mp) as m:
+        m = m.load()
+    plt = _plt()
+    t = m["time"].values
+    exc = m["excitation"].values
+    win = [float(x) for x in np.atleast_1d(m.attrs.get("feature_window_s", [t[0], t[-1]]))]
+    inwin = (t >= win[0]) & (t <= win[-1])  # outside it the excitation fades and the ratio measures noise
+    fig, ax = plt.subplots(2, 1, figsize=(9.0, 6.0), sharex=True)
+    for p, c in (("pitch", "tab:blue"), ("yaw", "tab:red")):
+        env = m["force_envelope"].sel(plane=p).values
+        ax[0].semilogy(t, env, color=c, lw=1.0, label=f"reconstructed force envelope, {p}")
+        ok = np.isfinite(env) & (env > 0) & np.isfinite(exc) & (exc > 0)
+        k = float(np.exp(np.median(np.log(env[ok]) - np.log(exc[ok])))) if ok.any() else np.nan
+        ax[0].semilogy(t, k * exc, color=c, lw=1.0, ls="--",
+                       label=f"pdyn Sref CNaPhi_1 / V x {k:.3g} m/s, {p}")
+        ew = m["equivalent_wind"].sel(plane=p).values
+        ax[1].plot(t, np.where(inwin, ew, np.nan), color=c, lw=1.0, label=p)
+    ax[0].set_ylabel(f"first-mode force\n({m['force_envelope'].attrs.get('units', '')})", fontsize=9)
+    ax[1].set_ylabel("equivalent in-band\nwind RMS (m/s)", fontsize=9)
+    for a in ax:
+        a.axvspan(win[0], win[-1], color="0.93", zorder=-10, lw=0)
+    ax[1].set_xlabel("time from lift-off (s)", fontsize=9)
+    for a in ax:
+        a.grid(alpha=0.3, which="both")
+        a.tick_params(labelsize=9)
+    ax[0].legend(fontsize=9, ncol=2, loc="upper center", bbox_to_anchor=(0.5, 1.32), frameon=False)
+    ax[1].legend(fontsize=9, loc="upper right")
+    fig.tight_layout()
+    sec.figure(fig, "First-mode generalised force reconstructed from the flight (an observer of the mode with the "
+                    "force as a stochastic state, on the LINS and accelerometers band-passed around the mode, the "
+                    "commanded nozzle's push removed; docs/modal-force.md), as a 2 s RMS envelope, against the shape "
+                    "the wind forcing must have, pdyn Sref CNaPhi_1 / V (dashed, scaled by the median ratio); below, the "
+                    "force over that shape in the feature window (grey): the in-band wind RMS that would give it. The force is everything that "
+                    "forces the mode except the commanded nozzle (a nozzle moving through a backlash shows in it "
+                    "too) (modal_force.nc).", id="modal-force")
+    plt.close(fig)
+    band = m.attrs.get("nis_band_95")
+    rows = [{"plane": p,
+             "r, log force envelope vs log(pdyn/V CNaPhi_1), feature window": m.attrs.get(
+                 f"envelope_excitation_correlation_{p}"),
+             "median equivalent wind (m/s)": float(np.nanmedian(m["equivalent_wind"].sel(plane=p).values)),
+             "NIS inside its 95 % band": m.attrs.get(f"nis_fraction_inside_95_{p}")} for p in ("pitch", "yaw")]
+    lo_hi = f"{float(band[0]):.3g}-{float(band[1]):.3g}" if band is not None else "n/a"
+    sec.table(rows, caption="Does the 4 Hz forcing follow the wind's excitation shape? Correlation of the reconstructed "
+                            "force envelope with pdyn/V CNaPhi_1 over the feature window (evidence shown here, not "
+                            f"yet a feature of the inference), and the observer's consistency (NIS band {lo_hi}; "
+                            "band-passed innovations are correlated, so the NIS fraction is low even on a synthetic "
+                            "mode with known noise: docs/modal-force.md) (modal_force.nc)", id="modal-force-table",
+              fmt=".3g")
 
 
 def _wind_reconstruction(sec, res: Path) -> None:
@@ -1172,6 +1230,8 @@ def _summary_box(rep, res: Path, mission, have_verdict: bool) -> None:
     rep.summary("Verdict", s.verdict if have_verdict else "No verdict yet (verdict.json is missing or unreadable).")
     rep.summary("Outside the foreseen scatter or measured ranges", s.out_of_range or ["none"],
                 flag=bool(s.out_of_range))
+    if s.evidence:
+        rep.summary("Direct evidence from the flight", s.evidence)
     if have_verdict:
         rep.summary("Gain of the extended model", s.gain or ["not computed"])
 

@@ -73,6 +73,9 @@ class Summary:
         distance from the reconstruction (None: nothing is discrepant).
     observed, out_of_range, gain : list of str
         Sentences.
+    evidence : list of str
+        Direct evidence reconstructed from the flight (``modal_force.nc``): shown, not used by
+        the inference.
     verdict : str
         One sentence.
     outcome : str
@@ -87,6 +90,7 @@ class Summary:
     verdict: str = ""
     out_of_range: list[str] = field(default_factory=list)
     gain: list[str] = field(default_factory=list)
+    evidence: list[str] = field(default_factory=list)
     outcome: str = ""
     lead_ratio: float | None = None
 
@@ -382,4 +386,22 @@ def mission_summary(results_dir, mission=None, verdict: dict | None = None) -> S
     if f:
         s.out_of_range.append(f[0].upper() + f[1:])
     s.out_of_range += _coverage(res)
+    s.evidence = _direct_evidence(res)
     return s
+
+
+def _direct_evidence(res: Path) -> list[str]:
+    """Does the first-mode force reconstructed from the flight follow the wind's excitation shape (modal_force.nc)?"""
+    p = res / "modal_force.nc"
+    if not p.is_file():
+        return []
+    with xr.open_dataset(p) as m:
+        a = dict(m.attrs)
+    r = [a.get(f"envelope_excitation_correlation_{q}") for q in ("pitch", "yaw")]
+    if any(x is None for x in r):
+        return []
+    w = a.get("feature_window_s")
+    when = f" over {float(w[0]):g}-{float(w[1]):g} s" if w is not None and len(w) == 2 else ""
+    return [f"The first-mode force reconstructed from the flight follows the wind's excitation shape pdyn/V CNaPhi_1: "
+            f"r = {float(r[0]):.2f} (pitch), {float(r[1]):.2f} (yaw){when} (modal_force.nc; shown, not used by the "
+            "inference)."]
