@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import logging
 from dataclasses import dataclass
 from pathlib import Path
@@ -94,11 +95,24 @@ def _center_on_t(t: np.ndarray, f_center) -> np.ndarray:
     return fc
 
 
+@functools.lru_cache(maxsize=256)
+def _butter_design(order: int, wn, btype: str, fs: float) -> np.ndarray:
+    sos = signal.butter(order, list(wn) if isinstance(wn, tuple) else wn, btype=btype, fs=fs, output="sos")
+    sos.setflags(write=False)  # the cached design itself is never altered
+    return sos
+
+
+def _butter_sos(order: int, wn, btype: str, fs: float) -> np.ndarray:
+    """``scipy.signal.butter(..., output="sos")``, memoised: the same few designs are asked for thousands of
+    times per analysis (every member, plane and window); a copy, since scipy's filters want a writable array."""
+    return _butter_design(order, wn, btype, fs).copy()
+
+
 def _heterodyne(t, x, fs, fc, bandwidth):
     """Complex demodulation: baseband ``z`` with ``x ~ Re(2 z exp(i phase))``."""
     phase = 2 * np.pi * np.concatenate([[0.0], np.cumsum(0.5 * (fc[1:] + fc[:-1]) * np.diff(t))])
     rot = np.exp(-1j * phase)
-    sos = signal.butter(4, 0.5 * bandwidth, btype="lowpass", fs=fs, output="sos")
+    sos = _butter_sos(4, float(0.5 * bandwidth), "lowpass", float(fs))
     zr = _sosfiltfilt_nan(sos, x * rot.real)
     zi = _sosfiltfilt_nan(sos, x * rot.imag)
     return zr + 1j * zi, phase
@@ -256,9 +270,9 @@ def bandpass(x, fs, f_lo, f_hi, order=4, axis=-1):
     if not (0 <= f_lo < f_hi < fs / 2):
         raise ValueError(f"band must satisfy 0 <= f_lo < f_hi < fs/2 = {fs / 2} Hz, got ({f_lo}, {f_hi})")
     if f_lo == 0:
-        sos = signal.butter(order, f_hi, btype="lowpass", fs=fs, output="sos")
+        sos = _butter_sos(int(order), float(f_hi), "lowpass", float(fs))
     else:
-        sos = signal.butter(order, [f_lo, f_hi], btype="bandpass", fs=fs, output="sos")
+        sos = _butter_sos(int(order), (float(f_lo), float(f_hi)), "bandpass", float(fs))
     return _apply_last_axis(lambda r: _sosfiltfilt_nan(sos, r), np.asarray(x, float), axis)
 
 
