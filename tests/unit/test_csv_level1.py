@@ -79,3 +79,14 @@ def test_a_missing_group_file_is_named(tmp_path):
     (tmp_path / "acc.csv").unlink()
     with pytest.raises(Level1Error, match="missing acc.csv"):
         read_csv_directory(tmp_path)
+
+
+def test_a_flight_without_lins_csv_converts_without_the_group(tmp_path):
+    _write(tmp_path)
+    (tmp_path / "lins.csv").unlink()
+    out = tmp_path / "level1.nc"
+    assert cli.main(["level1", "from-csv", str(tmp_path), "--out", str(out)]) == 0
+    lv = read_level1(out)
+    assert set(lv) == {"gnc", "acc"}
+    _, q = read_csv_directory(tmp_path)
+    assert set(q["channels"]) == {"gnc", "acc"}

@@ -276,3 +276,40 @@ def test_model_error_fit_recovers_a_hidden_form_error_and_restores_calibration()
     assert res["with"][0] > res["without"][0] + 0.05, res
     assert res["without"][1] > res["without"][2], res  # overconfident without the model error ...
     assert abs(res["with"][1]) < res["with"][2], res  # ... and inside the band with it
+
+
+def test_a_flight_without_lins_is_judged_on_the_features_it_has():
+    """NaN flight features are missing, not a failure: the likelihood, the check and the out-of-sample
+    score run over the others; marked unavailable, they are named so and their value cannot matter."""
+    rng = np.random.default_rng(23)
+    ens, corr, ref = _world(rng)
+    flight = _flight(rng, "delay", 0.06, corr)
+    lins = [k for k in FEATS if FEATURES[k].needs == ("lins",)]
+    assert lins == ["a4_lins", "ins_lins_ratio"]
+    unavailable = {k: "unavailable (no LINS)" for k in lins}
+    no_lins = {**flight, **{k: np.nan for k in lins}}
+    r_nan = inf.infer(ens, no_lins, mission_spec=SPEC, bounds=BOUNDS, reference=ref, unavailable=unavailable)
+    # a value in an unavailable feature (here absurd) is not used
+    r_bad = inf.infer(ens, {**flight, "a4_lins": 50.0, "ins_lins_ratio": -50.0}, mission_spec=SPEC, bounds=BOUNDS,
+                      reference=ref, unavailable=unavailable)
+    # the same flight with those features absent from every model: the same numbers
+    keep = [j for j, k in enumerate(FEATS) if k not in lins]
+    r_all = inf.infer(ens, no_lins, mission_spec=SPEC, bounds=BOUNDS, reference=ref)
+    for r in (r_bad, r_all):
+        assert r.features == r_nan.features
+        for k in r_nan.models:
+            assert r.models[k].log_evidence == r_nan.models[k].log_evidence
+        assert r.ppc["joint"] == r_nan.ppc["joint"]
+    assert r_nan.features == [FEATS[j] for j in keep]
+    assert r_nan.ppc["dof"] == len(keep) and not set(lins) & set(r_nan.ppc["features"])
+    assert not set(lins) & set(r_nan.out_of_sample["per_feature"])
+    j = r_nan.to_json()
+    assert j["unavailable"] == unavailable
+    assert any("a4_lins unavailable (no LINS)" in n and f"runs over the {len(keep)} features available" in n
+               for n in j["notes"])
+    assert "unavailable" not in r_all.to_json()  # NaN without a reason: the generic note only
+    assert any("left out of the likelihood" in n and "a4_lins" in n for n in r_all.notes)
+    # with LINS the flight is judged on every feature, and the delay is still named without it
+    r_full = inf.infer(ens, flight, mission_spec=SPEC, bounds=BOUNDS, reference=ref)
+    assert len(r_full.features) == len(keep) + 2
+    assert r_full.best == r_nan.best == "delay"

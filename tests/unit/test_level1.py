@@ -102,3 +102,32 @@ def test_read_errors(tmp_path):
     (tmp_path / "text.nc").write_text("not netcdf")
     with pytest.raises(Level1Error, match="not a readable NetCDF-4 file"):
         level1.read_level1(tmp_path / "text.nc")
+
+
+def test_lins_is_optional_and_its_absence_is_recorded(tmp_path, decoded):
+    """A flight without LINS validates, reads back without the group, and says so twice (attribute, quality)."""
+    groups = _good(decoded)
+    lins = groups.pop("lins")
+    assert level1.validate_level1(groups) is groups
+    assert level1.absent_groups(groups) == ("lins",)
+    path = write(groups, {"source": "test"}, tmp_path / "nolins.nc", quality_path=tmp_path / "q.json")
+    lv = level1.read_level1(path)
+    assert set(lv) == {"gnc", "acc"}
+    assert level1.absent_groups(lv) == ("lins",)
+    with xr.open_dataset(path) as root:
+        assert root.attrs["absent_groups"] == "lins"
+        assert root.attrs["groups"] == "gnc acc"
+    assert level1.read_quality(path) == {"source": "test", "absent_groups": ["lins"]}
+    assert json.loads((tmp_path / "q.json").read_text())["absent_groups"] == ["lins"]
+    # a LINS group that is there is still checked
+    bad = {**groups, "lins": lins.drop_vars("rate_yaw")}
+    with pytest.raises(Level1Error, match="group lins: missing variable 'rate_yaw'"):
+        level1.validate_level1(bad)
+    # gnc and acc stay required
+    with pytest.raises(Level1Error, match="missing group 'gnc' .required groups gnc, acc; optional lins"):
+        level1.validate_level1({"acc": groups["acc"]})
+    # a file with every group records nothing absent (the attributes of LINS flights are unchanged)
+    full = write(_good(decoded), {}, tmp_path / "full.nc")
+    with xr.open_dataset(full) as root:
+        assert "absent_groups" not in root.attrs and root.attrs["groups"] == "gnc lins acc"
+    assert "absent_groups" not in level1.read_quality(full)

@@ -14,7 +14,7 @@ import numpy as np
 import xarray as xr
 
 from ..errors import Level1Error
-from ..flightdata.groups import open_group, uniform_rate, variable
+from ..flightdata.groups import has_group, open_group, uniform_rate, variable
 from ..vehicle.flight_software import flight_software, rate_to_command
 from .modal import identify_sliding, track_frequency
 from .spectral import (band_level_vs_time, demodulation_settling_time, detect_bursts, lowpass, spectrogram,
@@ -150,6 +150,11 @@ def observation_groups(level1_path, mission, analysis: dict, *, modes_path=None)
         INS/LINS first-mode amplitude ratio vs time (INS corrected for the anti-aliasing
         filter and the rate estimator at ``f1``) and the predicted ratio of mode-1 slopes.
 
+    A level-1 file without LINS (an optional group, docs/level1.md) gives no ``psd_lins``,
+    ``band_lins`` and ``ratio`` groups and no LINS spectrograms (the ``spectrogram`` group holds
+    the INS ones); every group keeps the attribute ``absent_groups = "lins"`` and the rest is
+    computed as with LINS.
+
     Parameters
     ----------
     level1_path : path-like
@@ -172,21 +177,23 @@ def observation_groups(level1_path, mission, analysis: dict, *, modes_path=None)
     smooth_s = float(an["envelope_smoothing"])
     win = float(an["modal_window"])
     gnc = open_group(level1_path, "gnc")
-    lins = open_group(level1_path, "lins")
+    has_lins = has_group(level1_path, "lins")
     acc = open_group(level1_path, "acc")
     tg = gnc["time"].values.astype(float)
     fsg = uniform_rate(tg, f"{level1_path} group gnc")
-    tl_full = lins["time"].values.astype(float)
-    fsl_full = uniform_rate(tl_full, f"{level1_path} group lins")
     ta_full = acc["time"].values.astype(float)
     fsa_full = uniform_rate(ta_full, f"{level1_path} group acc")
 
     g = {n: variable(gnc, n, level1_path, "gnc") for n in (
         "rate_pitch_est", "rate_yaw_est", "attitude_error_pitch", "attitude_error_yaw",
         "tvc_pitch_cmd", "tvc_yaw_cmd", "nav_velocity")}
-    lr = np.column_stack([variable(lins, f"rate_{p}", level1_path, "lins") for p in _PLANES])
-    lr, ql = _decimate_nan(lr, fsl_full, 100.0)
-    tl, fsl = tl_full[::ql], fsl_full / ql
+    if has_lins:
+        lins = open_group(level1_path, "lins")
+        tl_full = lins["time"].values.astype(float)
+        fsl_full = uniform_rate(tl_full, f"{level1_path} group lins")
+        lr = np.column_stack([variable(lins, f"rate_{p}", level1_path, "lins") for p in _PLANES])
+        lr, ql = _decimate_nan(lr, fsl_full, 100.0)
+        tl, fsl = tl_full[::ql], fsl_full / ql
     ap = acc["acc_pitch"].transpose("time", "station").values.astype(float)
     ay = acc["acc_yaw"].transpose("time", "station").values.astype(float)
     stations = acc["station"].values.astype(float)
@@ -206,12 +213,13 @@ def observation_groups(level1_path, mission, analysis: dict, *, modes_path=None)
         u = gnc[name].attrs.get("units", "1")
         psd[name] = (("phase", "frequency"), p, {"units": f"({u})2 Hz-1", "long_name": f"Welch PSD of {name}"})
     groups["psd_gnc"] = psd.assign_coords(frequency=("frequency", f, {"units": "Hz", "long_name": "frequency"}))
-    psd = xr.Dataset(coords=phase_coord)
-    for j, plane in enumerate(_PLANES):
-        f, p = _psd_by_phase(tl, lr[:, j], fsl, phases)
-        psd[f"rate_{plane}"] = (("phase", "frequency"), p, {"units": "(degree/s)2 Hz-1",
-                                                             "long_name": f"Welch PSD of LINS rate_{plane}"})
-    groups["psd_lins"] = psd.assign_coords(frequency=("frequency", f, {"units": "Hz", "long_name": "frequency"}))
+    if has_lins:
+        psd = xr.Dataset(coords=phase_coord)
+        for j, plane in enumerate(_PLANES):
+            f, p = _psd_by_phase(tl, lr[:, j], fsl, phases)
+            psd[f"rate_{plane}"] = (("phase", "frequency"), p, {"units": "(degree/s)2 Hz-1",
+                                                                 "long_name": f"Welch PSD of LINS rate_{plane}"})
+        groups["psd_lins"] = psd.assign_coords(frequency=("frequency", f, {"units": "Hz", "long_name": "frequency"}))
     psd = xr.Dataset(coords={**phase_coord, "station": ("station", stations, {"units": "m", "long_name": "station"})})
     for plane, arr in (("pitch", ap), ("yaw", ay)):
         f, p = _psd_by_phase(ta, arr, fsa, phases)
@@ -221,17 +229,21 @@ def observation_groups(level1_path, mission, analysis: dict, *, modes_path=None)
 
     # --- spectrograms (LINS decimated to ~100 Hz, INS at 25 Hz), 4 s windows
     sgd = {}
-    for j, plane in enumerate(_PLANES):
+    for j, plane in enumerate(_PLANES if has_lins else ()):
         # a lost frame stays NaN: its segments come out NaN (zero-filled, the step at the
         # gap's edges put a broadband stripe over the 4 s of segments that contain it)
         fq, ts, s = spectrogram(lr[:, j] - np.nanmean(lr[:, j]), fsl, window_s=4.0, overlap=0.75)
         sgd[f"lins_{plane}"] = s
     fi, tsi, si = spectrogram(np.nan_to_num(g["rate_pitch_est"]), fsg, window_s=4.0, overlap=0.75)
-    sg = xr.Dataset(
-        {k: (("frequency", "time"), v, {"units": "(degree/s)2 Hz-1", "long_name": f"spectrogram of {k.replace('_', ' rate ')}"})
-         for k, v in sgd.items()},
-        coords={"frequency": ("frequency", fq, {"units": "Hz", "long_name": "frequency"}),
-                "time": ("time", ts + tl[0], {"units": "s", "long_name": "segment centre time"})})
+    if has_lins:
+        sg = xr.Dataset(
+            {k: (("frequency", "time"), v, {"units": "(degree/s)2 Hz-1",
+                                            "long_name": f"spectrogram of {k.replace('_', ' rate ')}"})
+             for k, v in sgd.items()},
+            coords={"frequency": ("frequency", fq, {"units": "Hz", "long_name": "frequency"}),
+                    "time": ("time", ts + tl[0], {"units": "s", "long_name": "segment centre time"})})
+    else:
+        sg = xr.Dataset()
     for j, plane in enumerate(_PLANES):
         _, _, s = spectrogram(np.nan_to_num(g[f"rate_{plane}_est"]), fsg, window_s=4.0, overlap=0.75)
         sg[f"ins_{plane}"] = (("frequency_ins", "time_ins"), s,
@@ -242,11 +254,12 @@ def observation_groups(level1_path, mission, analysis: dict, *, modes_path=None)
 
     # --- tracked first-mode band, envelopes, bursts
     f1g, ident_g = first_mode_track(modes_path, mission, tg, span_s=3.0 * win)
-    f1l, _ = first_mode_track(modes_path, mission, tl, span_s=3.0 * win)
+    sensors = [("ins", tg, fsg, lambda p: g[f"rate_{p}_est"], f1g)]
+    if has_lins:
+        f1l, _ = first_mode_track(modes_path, mission, tl, span_s=3.0 * win)
+        sensors.append(("lins", tl, fsl, lambda p: lr[:, _PLANES.index(p)], f1l))
     bursts = []
-    for key, t, fs, sig_of, f1 in (
-            ("ins", tg, fsg, lambda p: g[f"rate_{p}_est"], f1g),
-            ("lins", tl, fsl, lambda p: lr[:, _PLANES.index(p)], f1l)):
+    for key, t, fs, sig_of, f1 in sensors:
         ds = xr.Dataset(coords={"time": ("time", t, {"units": "s", "long_name": "time from lift-off"})})
         ds["f1"] = ("time", f1, {"units": "Hz", "long_name": "band centre: tracked first-mode frequency"})
         for plane in _PLANES:
@@ -318,6 +331,10 @@ def observation_groups(level1_path, mission, analysis: dict, *, modes_path=None)
     groups["rigid"] = rigid
 
     # --- INS / LINS first-mode amplitude ratio vs predicted slope ratio
+    if not has_lins:
+        for ds in groups.values():
+            ds.attrs["absent_groups"] = "lins"
+        return groups
     st = mission.stations
     tt = np.arange(np.ceil(max(tg[0], tl[0])), np.floor(min(tg[-1], tl[-1])) + 1e-9, 0.5)
     fr = np.interp(tt, tg, f1g)

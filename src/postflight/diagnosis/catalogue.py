@@ -18,7 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = ["HypothesisSpec", "FeatureSpec", "HYPOTHESES", "FEATURES", "PRIMARY", "hypothesis_names",
-           "feature_names", "MESO_RMS_MEASURED"]
+           "feature_names", "MESO_RMS_MEASURED", "GROUP_LABELS", "unavailable_features"]
 
 #: m/s, band RMS per horizontal component of the meso-scale wind measured on 1-s radiosondes
 #: (public; the foreseen range of the wind hypothesis, which has no entry in the mission's scatter).
@@ -98,6 +98,9 @@ class FeatureSpec:
         Shorter plain words used in the report's tables.
     percent : bool
         Shown in percent (a damping ratio).
+    needs : tuple of str
+        Optional level-1 groups the flight's value needs (``("lins",)``): a flight without one of
+        them has the feature unavailable (NaN, left out of the likelihood; :func:`unavailable_features`).
     """
 
     name: str
@@ -107,6 +110,7 @@ class FeatureSpec:
     label: str
     table_label: str
     percent: bool = False
+    needs: tuple = ()
 
 
 HYPOTHESES: dict[str, HypothesisSpec] = {
@@ -139,13 +143,15 @@ FEATURES: dict[str, FeatureSpec] = {
     s.name: s
     for s in (
         FeatureSpec("a4_est", "degree/s", True, 0.12, "4 Hz level on the estimated rate", "4 Hz level, estimated rate"),
-        FeatureSpec("a4_lins", "degree/s", True, 0.12, "4 Hz level on LINS", "4 Hz level, LINS"),
+        FeatureSpec("a4_lins", "degree/s", True, 0.12, "4 Hz level on LINS", "4 Hz level, LINS",
+                    needs=("lins",)),
         FeatureSpec("corr_time", "s", True, 0.25, "4 Hz envelope correlation time", "4 Hz envelope correlation time"),
         FeatureSpec("a4_centroid", "s", False, 5.0, "time centroid of the 4 Hz envelope energy",
                     "4 Hz energy time centroid"),
         FeatureSpec("a4_burstiness", "1", True, 0.15, "4 Hz envelope peak-to-median ratio (burstiness)",
                     "4 Hz envelope burstiness"),
-        FeatureSpec("ins_lins_ratio", "1", True, 0.1, "INS/LINS 4 Hz amplitude ratio", "INS/LINS 4 Hz amplitude ratio"),
+        FeatureSpec("ins_lins_ratio", "1", True, 0.1, "INS/LINS 4 Hz amplitude ratio", "INS/LINS 4 Hz amplitude ratio",
+                    needs=("lins",)),
         FeatureSpec("f1_ratio", "1", False, 0.01, "identified first-mode frequency / FEM",
                     "identified first-mode frequency / FEM"),
         FeatureSpec("zeta1", "1", True, 0.2, "identified first-mode closed-loop damping",
@@ -173,3 +179,29 @@ def hypothesis_names() -> tuple[str, ...]:
 def feature_names() -> tuple[str, ...]:
     """Names of the catalogued features, in the catalogue's order."""
     return tuple(FEATURES)
+
+
+#: How an optional level-1 group is named in "unavailable (no ...)".
+GROUP_LABELS = {"lins": "LINS"}
+
+
+def unavailable_features(absent) -> dict[str, str]:
+    """Features a flight cannot have without the optional level-1 groups ``absent``.
+
+    Parameters
+    ----------
+    absent : iterable of str
+        Absent level-1 groups (:func:`postflight.flightdata.level1.absent_groups`).
+
+    Returns
+    -------
+    dict of str to str
+        ``{feature: "unavailable (no LINS)"}`` in catalogue order; empty when nothing is absent.
+    """
+    absent = tuple(absent)
+    out = {}
+    for k, spec in FEATURES.items():
+        missing = [g for g in spec.needs if g in absent]
+        if missing:
+            out[k] = "unavailable (no " + ", ".join(GROUP_LABELS.get(g, g) for g in missing) + ")"
+    return out

@@ -103,16 +103,42 @@ def flight_view(groups: dict) -> dict:
     groups : dict of str to xarray.Dataset
         Level-1 groups from :func:`postflight.flightdata.level1.read_level1`; ``gnc``, ``lins``
         and ``acc`` are read (rates in deg/s, TVC commands and attitude errors in deg,
-        accelerations in m/s2).
+        accelerations in m/s2). ``lins`` may be absent (a flight without LINS).
 
     Returns
     -------
     dict
         ``t_gnc`` (s), ``rate_est``, ``tvc``, ``att_err`` (plane, time; deg/s, deg, deg),
-        ``t_fast`` (s), ``lins`` (plane, time; deg/s), ``acc`` (plane, time, station; m/s2),
-        ``stations`` (station abscissae, m) and ``gaps`` (number of samples bridged).
+        ``t_fast`` (s), ``lins`` (plane, time; deg/s; None without LINS, and ``t_fast`` is then the
+        accelerometers' resampled time), ``acc`` (plane, time, station; m/s2),
+        ``stations`` (station abscissae, m), ``gaps`` (number of samples bridged) and ``absent``
+        (the optional level-1 groups the flight lacks, ``()`` or ``("lins",)``).
     """
-    g, li, ac = groups["gnc"], groups["lins"], groups["acc"]
+    if "lins" not in groups:
+        return _view_without_lins(groups)
+    li, ac = groups["lins"], groups["acc"]
+    view = _gnc_view(groups["gnc"])
+    tl = li.time.values.astype(float)
+    lr = []
+    for n in ("rate_pitch", "rate_yaw"):
+        x, nb = _fill(tl, li[n].values)
+        view["gaps"] += nb
+        lr.append(x)
+    t2, y = _resample(tl, np.stack(lr, axis=-1), ANALYSIS_RATE)
+    view["t_fast"] = t2
+    view["lins"] = y.T
+    _, ya = _acc_resampled(ac, view)
+    n = min(len(t2), ya.shape[0])
+    view["t_fast"] = t2[:n]
+    view["lins"] = view["lins"][:, :n]
+    view["acc"] = ya[:n].transpose(1, 0, 2)  # (plane, time, station)
+    view["stations"] = ac.station.values.astype(float)
+    view["absent"] = ()
+    return view
+
+
+def _gnc_view(g) -> dict:
+    """The 25 Hz part of a view: estimated rates, TVC commands, attitude errors (gaps bridged, counted)."""
     tg = g.time.values.astype(float)
     view = {"t_gnc": tg, "gaps": 0}
     for key, names in {"rate_est": ("rate_pitch_est", "rate_yaw_est"), "tvc": ("tvc_pitch_cmd", "tvc_yaw_cmd"),
@@ -123,15 +149,11 @@ def flight_view(groups: dict) -> dict:
             view["gaps"] += nb
             cols.append(x)
         view[key] = np.stack(cols)
-    tl = li.time.values.astype(float)
-    lr = []
-    for n in ("rate_pitch", "rate_yaw"):
-        x, nb = _fill(tl, li[n].values)
-        view["gaps"] += nb
-        lr.append(x)
-    t2, y = _resample(tl, np.stack(lr, axis=-1), ANALYSIS_RATE)
-    view["t_fast"] = t2
-    view["lins"] = y.T
+    return view
+
+
+def _acc_resampled(ac, view: dict):
+    """Accelerometers (time, plane, station; m/s2) bridged (counted in ``view["gaps"]``) and resampled."""
     ta = ac.time.values.astype(float)
     accs = []
     for n in ("acc_pitch", "acc_yaw"):
@@ -142,12 +164,19 @@ def flight_view(groups: dict) -> dict:
             view["gaps"] += nb
             cols.append(x)
         accs.append(np.stack(cols, axis=-1))
-    _, ya = _resample(ta, np.stack(accs, axis=0).transpose(1, 0, 2), ANALYSIS_RATE)
-    n = min(len(t2), ya.shape[0])
-    view["t_fast"] = t2[:n]
-    view["lins"] = view["lins"][:, :n]
-    view["acc"] = ya[:n].transpose(1, 0, 2)  # (plane, time, station)
+    return _resample(ta, np.stack(accs, axis=0).transpose(1, 0, 2), ANALYSIS_RATE)
+
+
+def _view_without_lins(groups: dict) -> dict:
+    """:func:`flight_view` of a flight without LINS: the fast time base is the accelerometers' own."""
+    ac = groups["acc"]
+    view = _gnc_view(groups["gnc"])
+    ty, ya = _acc_resampled(ac, view)
+    view["t_fast"] = ty
+    view["lins"] = None
+    view["acc"] = ya.transpose(1, 0, 2)  # (plane, time, station)
     view["stations"] = ac.station.values.astype(float)
+    view["absent"] = ("lins",)
     return view
 
 
@@ -173,7 +202,7 @@ def simulation_views(ds) -> list[dict]:
             "t_gnc": d.time_gnc.values, "gaps": 0,
             "rate_est": deg(d.rate_est.values.T), "tvc": deg(d.tvc_cmd.values.T), "att_err": deg(d.attitude_meas.values.T),
             "t_fast": d.time.values, "lins": deg(d.rate_lins.values.T),
-            "acc": d.acc.values.transpose(1, 0, 2), "stations": d.station.values,
+            "acc": d.acc.values.transpose(1, 0, 2), "stations": d.station.values, "absent": (),
         })
     return out
 
@@ -238,7 +267,9 @@ def compute_features(view: dict, f1_track, f1_fem, *, window, tail, halfwidth, r
     -------
     dict
         ``{feature: ndarray (2,)}`` for planes (pitch, yaw), plus ``"envelope_est"`` (2, n) on
-        ``"t_env"`` (1 Hz) for figures.
+        ``"t_env"`` (1 Hz) for figures. A view without LINS (``view["lins"]`` None) has the
+        features that need it (``FeatureSpec.needs``: ``a4_lins``, ``ins_lins_ratio``) NaN; every
+        other feature is computed as with LINS.
     """
     out = {k: np.full(2, np.nan) for k in FEATURES}
     tg, tf = view["t_gnc"], view["t_fast"]
@@ -248,12 +279,14 @@ def compute_features(view: dict, f1_track, f1_fem, *, window, tail, halfwidth, r
     env_out = np.zeros((2, len(t_env)))
     wg = _sel(tg, *window)
     wf = _sel(tf, *window)
+    has_lins = view.get("lins") is not None
     for p in range(2):
         e_est = envelope_track(tg, view["rate_est"][p], fsg, f1_track(tg), halfwidth)
-        e_lin = envelope_track(tf, view["lins"][p], fsf, f1_track(tf), halfwidth)
         env_out[p] = np.interp(t_env, tg, e_est)
         out["a4_est"][p] = np.nanpercentile(e_est[wg], A4_PERCENTILE)
-        out["a4_lins"][p] = np.nanpercentile(e_lin[wf], A4_PERCENTILE)
+        if has_lins:
+            e_lin = envelope_track(tf, view["lins"][p], fsf, f1_track(tf), halfwidth)
+            out["a4_lins"][p] = np.nanpercentile(e_lin[wf], A4_PERCENTILE)
         out["corr_time"][p] = spectral.envelope_correlation_time(tg[wg], e_est[wg])
         e2 = np.nan_to_num(e_est[wg]) ** 2
         if e2.sum() > 0:
@@ -261,9 +294,10 @@ def compute_features(view: dict, f1_track, f1_fem, *, window, tail, halfwidth, r
         med = np.nanpercentile(e_est[wg], 50)
         if med > 0:
             out["a4_burstiness"][p] = float(out["a4_est"][p] / med)
-        e_lin_g = np.interp(tg, tf, e_lin)
-        strong = wg & (e_lin_g > np.nanpercentile(e_lin_g[wg], 50))
-        out["ins_lins_ratio"][p] = np.nanmedian(e_est[strong] / e_lin_g[strong])
+        if has_lins:
+            e_lin_g = np.interp(tg, tf, e_lin)
+            strong = wg & (e_lin_g > np.nanpercentile(e_lin_g[wg], 50))
+            out["ins_lins_ratio"][p] = np.nanmedian(e_est[strong] / e_lin_g[strong])
         # rigid band, late flight
         late = _sel(tg, *tail)
         for key, sig_ in (("rigid_tvc_tail", view["tvc"][p]), ("rigid_att_tail", view["att_err"][p])):

@@ -217,6 +217,9 @@ class Inference:
     out_of_sample : dict
         Leave-one-feature-out log scores of the nominal model, the flexible null and the extended
         model, and the extended model's gains against both (:func:`_out_of_sample`).
+    unavailable : dict
+        ``{feature: "unavailable (no LINS)"}``: likelihood features the flight cannot have (its
+        level-1 file lacks an optional group), left out of the likelihood; empty otherwise.
     """
 
     models: dict  # name -> ModelPosterior
@@ -227,15 +230,19 @@ class Inference:
     r_id: float | None
     notes: list = field(default_factory=list)
     out_of_sample: dict = field(default_factory=dict)
+    unavailable: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
-        """JSON-ready record (``verdict.json``, ``inference``)."""
-        return {"method": "synthetic likelihood (Gaussian, shrunk covariance), uniform fault-region priors, "
-                          "equal model priors (damping 0.1); docs/verdict.md",
-                "features": list(self.features), "identified_f1_ratio": self.r_id,
-                "models": {k: m.summary() for k, m in self.models.items()},
-                "best": self.best, "outcome": self.outcome, "ppc": self.ppc, "notes": list(self.notes),
-                "out_of_sample": self.out_of_sample}
+        """JSON-ready record (``verdict.json``, ``inference``; ``unavailable`` only when a feature is)."""
+        out = {"method": "synthetic likelihood (Gaussian, shrunk covariance), uniform fault-region priors, "
+                         "equal model priors (damping 0.1); docs/verdict.md",
+               "features": list(self.features), "identified_f1_ratio": self.r_id,
+               "models": {k: m.summary() for k, m in self.models.items()},
+               "best": self.best, "outcome": self.outcome, "ppc": self.ppc, "notes": list(self.notes),
+               "out_of_sample": self.out_of_sample}
+        if self.unavailable:
+            out["unavailable"] = dict(self.unavailable)
+        return out
 
 
 def _columns() -> list[int]:
@@ -489,7 +496,7 @@ def _quantiles(theta, dens, qs):
 
 def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_id=None,
           reference: Ensemble | None = None, model_error: dict | None = None,
-          pair_prior: float | None = None) -> Inference:
+          pair_prior: float | None = None, unavailable: dict | None = None) -> Inference:
     """Posterior over the models, credible intervals, posterior-predictive check and outcome.
 
     Parameters
@@ -511,6 +518,11 @@ def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_
         Per-feature model-error standard deviations (:func:`added_variance`; config ``verdict.model_error``).
     pair_prior : float or None
         Prior weight of a pair relative to its members' (:func:`model_prior`; config ``verdict.pair_prior``).
+    unavailable : dict or None
+        ``{feature: reason}``: features the flight cannot have (no LINS:
+        :attr:`~postflight.diagnosis.reconstruct.AnalysisContext.unavailable`). A NaN flight feature is
+        left out of the likelihood in any case (the likelihood, the check and the out-of-sample score
+        run over the features available); these are named so in ``notes`` and ``unavailable``.
 
     Returns
     -------
@@ -524,15 +536,21 @@ def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_
     for name, ens in ensembles.items():
         moments[name] = _moments(ens, ref_var)
     mean_nothing = moments["nothing"][0][0]
+    unavailable = {k: v for k, v in (unavailable or {}).items() if k in LIKELIHOOD_FEATURES}
     mask = np.isfinite(y) & np.isfinite(mean_nothing)
+    mask &= np.array([k not in unavailable for k in LIKELIHOOD_FEATURES])
     for name, (m, *_r) in moments.items():
         mask &= np.any(np.isfinite(m), axis=0)
     feats = [k for k, ok in zip(LIKELIHOOD_FEATURES, mask) if ok]
     notes = []
-    dropped = [k for k, ok in zip(LIKELIHOOD_FEATURES, mask) if not ok]
+    dropped = [k for k, ok in zip(LIKELIHOOD_FEATURES, mask) if not ok and k not in unavailable]
     if dropped:
         notes.append("features left out of the likelihood (not available in the flight or in some model): "
                      + ", ".join(dropped))
+    if unavailable:
+        notes.append("features unavailable in the flight, left out of the likelihood: "
+                     + ", ".join(f"{k} {why}" for k, why in unavailable.items())
+                     + f"; the likelihood runs over the {len(feats)} features available ({', '.join(feats)})")
     scatter_rel = float(mission_spec["scatter"]["modal_frequency"]["value"])
     models, pred = {}, {}
     for name, ens in ensembles.items():
@@ -596,7 +614,7 @@ def infer(ensembles: dict, flight: dict, *, mission_spec: dict, bounds: dict, r_
     extended = best if outcome == "explained" else "nothing"
     oos = _out_of_sample(y, pred, noise, mask, extended)
     return Inference(models=models, best=best, outcome=outcome, ppc=ppc, features=feats, r_id=r_id, notes=notes,
-                     out_of_sample=oos)
+                     out_of_sample=oos, unavailable=unavailable)
 
 
 def predictive(ensembles: dict, name: str, theta, flight: dict, *, reference: Ensemble | None = None,

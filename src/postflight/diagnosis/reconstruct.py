@@ -25,7 +25,7 @@ import xarray as xr
 from ..config import load_config
 from ..vehicle.flight_software import flight_software
 from ..vehicle.dynamics import Modifiers
-from .catalogue import FEATURES, PRIMARY
+from .catalogue import FEATURES, PRIMARY, unavailable_features
 from .features import compute_features, flight_view, simulation_views
 from ..flightdata.level1 import read_level1
 from ..vehicle.mission import load_mission
@@ -248,7 +248,17 @@ class AnalysisContext:
             self._flight = compute_features(view, self.f1_flight, self.f1_fem, window=self.window, tail=self.tail,
                                             halfwidth=self.halfwidth, rigid_band=self.rigid_band, fem_shape=None)
             self._flight["gaps"] = view["gaps"]
+            self._flight["absent"] = view["absent"]
         return self._flight
+
+    @property
+    def unavailable(self) -> dict:
+        """Features the flight cannot have, ``{feature: "unavailable (no LINS)"}`` (empty with every group).
+
+        A level-1 file without an optional group (docs/level1.md) has those features NaN; the
+        simulated ensembles still compute them, and the likelihood leaves them out.
+        """
+        return unavailable_features(self.flight.get("absent", ()))
 
     def flight_summary(self) -> dict:
         """Flight features in comparison space ``{feature: value}``."""
@@ -501,7 +511,8 @@ def discrepancy(ctx: AnalysisContext, nominal: dict) -> dict:
     -------
     dict of str to dict
         Per primary observable: ``feature``, ``flight_log``, ``nominal_log``, ``nominal_std``,
-        ``log_ratio`` (comparison space) and ``discrepant`` (bool).
+        ``log_ratio`` (comparison space) and ``discrepant`` (bool); ``unavailable`` (words) when
+        the flight cannot have the feature (:attr:`AnalysisContext.unavailable`), never discrepant.
     """
     fl = ctx.flight_summary()
     tol = ctx.config["verdict"]["explained_tolerance"]
@@ -513,6 +524,8 @@ def discrepancy(ctx: AnalysisContext, nominal: dict) -> dict:
         sigma = float(np.hypot(sd, sigma_floor(feat)))
         out[obs] = {"feature": feat, "flight_log": fl[feat], "nominal_log": mu, "nominal_std": sd,
                     "log_ratio": d, "discrepant": bool(abs(d) > tol and abs(d) > zc * sigma)}
+        if feat in ctx.unavailable:
+            out[obs]["unavailable"] = ctx.unavailable[feat]
     return out
 
 
@@ -534,7 +547,8 @@ def reconstruct(ctx: AnalysisContext, out_nc, summary_json, n_members=8):
     Returns
     -------
     dict
-        The summary written to ``summary_json``.
+        The summary written to ``summary_json``; with ``unavailable`` ``{feature: "unavailable (no
+        LINS)"}`` when the level-1 file lacks an optional group (those flight features are NaN).
     """
     from ..provenance import write_dataset, write_json
 
@@ -549,6 +563,8 @@ def reconstruct(ctx: AnalysisContext, out_nc, summary_json, n_members=8):
     mem = members_dataset({"nominal": member_matrix(feats), "updated": member_matrix(feats_u)}, "model")
     ds = xr.merge([env, ft, mem])
     ds.attrs["discrepancy"] = json.dumps(disc, sort_keys=True)
+    if ctx.unavailable:  # a flight without LINS: its LINS features are NaN, not zero or a failure
+        ds.attrs["unavailable_features"] = json.dumps(ctx.unavailable, sort_keys=True)
     inputs = [ctx.mission_path, ctx.level1_path, ctx.trajectory_path, ctx.sounding_path]
     write_dataset(ds, out_nc, title=f"{ctx.mission.name} nominal reconstruction vs flight",
                   source="postflight reconstruct", config=ctx.config, inputs=inputs)
@@ -557,6 +573,8 @@ def reconstruct(ctx: AnalysisContext, out_nc, summary_json, n_members=8):
                "updated": {k: list(v) for k, v in upd.items()}, "frequency_update": ctx.updated,
                "identified_f1_ratio": ctx.f1_ratio_identified, "frames_bridged": int(ctx.flight["gaps"]),
                "a4_flight_deg_s": float(np.exp(fl["a4_est"])), "a4_nominal_deg_s": float(np.exp(nom["a4_est"][0]))}
+    if ctx.unavailable:
+        summary["unavailable"] = dict(ctx.unavailable)
     write_json(summary, summary_json)
     return summary
 

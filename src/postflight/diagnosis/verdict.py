@@ -336,11 +336,11 @@ def run_verdict(ctx: AnalysisContext, hypothesis_paths, reconstruction, out_json
     model_error = ctx.config["verdict"].get("model_error")
     pair_prior = ctx.config["verdict"].get("pair_prior")
     inf = infer(ens, fl, mission_spec=ctx.mission.spec, bounds=bounds, r_id=r_id, reference=reference,
-                model_error=model_error, pair_prior=pair_prior)
+                model_error=model_error, pair_prior=pair_prior, unavailable=ctx.unavailable)
     joint = simulate_pairs(ctx, inf, ens, ens["nothing"].members.shape[1])
     if joint:
         inf = infer(ens, fl, mission_spec=ctx.mission.spec, bounds=bounds, r_id=r_id, reference=reference,
-                    model_error=model_error, pair_prior=pair_prior)
+                    model_error=model_error, pair_prior=pair_prior, unavailable=ctx.unavailable)
         for e in joint:
             m = inf.models["+".join(e["hypotheses"])]
             e.update({"probability": m.probability, "log_evidence": m.log_evidence, "median": m.median,

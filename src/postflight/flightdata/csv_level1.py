@@ -32,7 +32,7 @@ import numpy as np
 import xarray as xr
 
 from ..errors import Level1Error
-from .level1 import GROUPS, SCHEMA, _units_ok, validate_level1
+from .level1 import GROUPS, OPTIONAL_GROUPS, SCHEMA, _units_ok, validate_level1
 
 __all__ = ["read_csv_directory", "read_csv_group"]
 
@@ -160,6 +160,8 @@ def read_csv_group(path, group: str) -> tuple[xr.Dataset, dict]:
 def read_csv_directory(directory) -> tuple[dict, dict]:
     """The level-1 groups of a directory of ``gnc.csv``, ``lins.csv``, ``acc.csv``, and a quality record.
 
+    ``lins.csv`` may be absent (a flight without LINS): the groups then have no ``lins``.
+
     Parameters
     ----------
     directory : path-like
@@ -185,6 +187,8 @@ def read_csv_directory(directory) -> tuple[dict, dict]:
     for g in GROUPS:
         p = d / f"{g}.csv"
         if not p.is_file():
+            if g in OPTIONAL_GROUPS:  # a flight without LINS: the analysis marks its features unavailable
+                continue
             raise Level1Error(f"{d}: missing {g}.csv (level-1 group {g}; columns in docs/level1.md)")
         groups[g], quality["channels"][g] = read_csv_group(p, g)
     validate_level1(groups, d)

@@ -8,7 +8,35 @@ import xarray as xr
 from ..errors import Level1Error
 from ..provenance import read_group
 
-__all__ = ["open_group", "variable", "uniform_rate"]
+__all__ = ["has_group", "open_group", "variable", "uniform_rate"]
+
+
+def has_group(path, group: str) -> bool:
+    """Does the level-1 NetCDF ``path`` hold ``group``? (``lins`` is optional, docs/level1.md.)
+
+    Parameters
+    ----------
+    path : path-like
+        Level-1 NetCDF file.
+    group : str
+        Group name.
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    Level1Error
+        The file cannot be opened as NetCDF-4.
+    """
+    import netCDF4
+
+    try:
+        with netCDF4.Dataset(path) as nc:
+            return group in nc.groups
+    except OSError as e:
+        raise Level1Error(f"{path}: not a readable NetCDF-4 file ({e})") from e
 
 
 def open_group(path, group: str) -> xr.Dataset:

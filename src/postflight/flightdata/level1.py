@@ -11,10 +11,15 @@ import xarray as xr
 from ..errors import Level1Error
 from ..provenance import read_group, write_dataset, write_json
 
-__all__ = ["GROUPS", "SCHEMA", "to_level1", "validate_level1", "write_level1", "read_level1",
-           "read_quality"]
+__all__ = ["GROUPS", "REQUIRED_GROUPS", "OPTIONAL_GROUPS", "SCHEMA", "to_level1", "validate_level1", "write_level1",
+           "read_level1", "read_quality", "absent_groups"]
 
 GROUPS = ("gnc", "lins", "acc")
+#: Groups every level-1 file has: the on-board GNC data and the accelerometers.
+REQUIRED_GROUPS = ("gnc", "acc")
+#: Groups a flight may lack (a launcher without a LINS, or whose LINS was lost): the analysis runs
+#: without them and marks the features that need them unavailable (docs/level1.md, docs/verdict.md).
+OPTIONAL_GROUPS = ("lins",)
 
 # group -> variable -> (dims, units); the documented schema (docs/conventions.md, docs/level1.md)
 SCHEMA: dict[str, dict[str, tuple[tuple[str, ...], str]]] = {
@@ -93,8 +98,27 @@ def _units_ok(have, want) -> bool:
     return have is not None and str(have).strip() in _ALIASES.get(want, {want})
 
 
+def absent_groups(groups) -> tuple[str, ...]:
+    """The optional level-1 groups (:data:`OPTIONAL_GROUPS`) a flight does not have.
+
+    Parameters
+    ----------
+    groups : dict or iterable of str
+        Level-1 groups (as :func:`read_level1` returns them) or their names.
+
+    Returns
+    -------
+    tuple of str
+        In :data:`GROUPS` order; empty when every group is there.
+    """
+    return tuple(g for g in OPTIONAL_GROUPS if g not in groups)
+
+
 def validate_level1(groups: dict, source="<level-1>") -> dict:
     """Check level-1 datasets against :data:`SCHEMA` (docs/level1.md).
+
+    The groups of :data:`REQUIRED_GROUPS` must be there; an optional group
+    (:data:`OPTIONAL_GROUPS`, the LINS) may be absent and is checked when present.
 
     Parameters
     ----------
@@ -111,12 +135,15 @@ def validate_level1(groups: dict, source="<level-1>") -> dict:
     Raises
     ------
     Level1Error
-        Naming the file, group and variable: missing group, variable, coordinate or
+        Naming the file, group and variable: missing required group, variable, coordinate or
         ``units``; wrong units or dimensions; non-finite or non-increasing ``time``.
     """
     for g in GROUPS:
         if g not in groups:
-            raise Level1Error(f"{source}: missing group {g!r} (expected groups {', '.join(GROUPS)})")
+            if g in OPTIONAL_GROUPS:
+                continue
+            raise Level1Error(f"{source}: missing group {g!r} (required groups {', '.join(REQUIRED_GROUPS)}; "
+                              f"optional {', '.join(OPTIONAL_GROUPS)})")
         ds = groups[g]
         if "time" not in ds.coords:
             raise Level1Error(f"{source}: group {g}: missing coordinate 'time' (s from lift-off)")
@@ -163,7 +190,8 @@ def write_level1(groups: dict, quality: dict, path, *, config=None, inputs=(), q
     groups : dict of str to xarray.Dataset
         Decoder output (:func:`postflight.flightdata.telemetry.decode_directory`) or level-1 datasets.
     quality : dict
-        Decoder quality record; stored as JSON in the root attribute ``decode_quality``.
+        Decoder quality record; stored as JSON in the root attribute ``decode_quality`` (with
+        ``absent_groups`` added when an optional group is absent).
     path : str or Path
         Output NetCDF file (overwritten).
     config : dict, optional
@@ -185,13 +213,19 @@ def write_level1(groups: dict, quality: dict, path, *, config=None, inputs=(), q
     common = dict(title="postflight level-1 flight data",
                   source=source, config=config,
                   inputs=inputs)
+    absent = absent_groups(lv)
+    present = [g for g in GROUPS if g in lv]
+    if absent:  # said twice: in the file's attributes and in the quality record (decode_quality.json)
+        quality = {**quality, "absent_groups": list(absent)}
     root = xr.Dataset(attrs={"decode_quality": json.dumps(quality, sort_keys=True),
-                             "groups": " ".join(GROUPS)})
+                             "groups": " ".join(present)})
+    if absent:
+        root.attrs["absent_groups"] = " ".join(absent)
     liftoff = lv["gnc"].attrs.get("liftoff_utc")
     if liftoff:
         root.attrs["liftoff_utc"] = liftoff
     write_dataset(root, path, mode="w", **common)
-    for g in GROUPS:
+    for g in present:
         ds = lv[g]
         for name in ds.variables:
             ds[name].attrs.setdefault("long_name", name.replace("_", " "))
@@ -212,7 +246,8 @@ def read_level1(path) -> dict:
     Returns
     -------
     dict of str to xarray.Dataset
-        ``gnc``, ``lins``, ``acc`` loaded into memory.
+        ``gnc``, ``lins``, ``acc`` loaded into memory; ``lins`` only when the file has it (an
+        optional group: :func:`absent_groups` names what is missing).
 
     Raises
     ------
@@ -229,11 +264,11 @@ def read_level1(path) -> dict:
             present = set(nc.groups)
     except OSError as e:
         raise Level1Error(f"{path}: not a readable NetCDF-4 file ({e})") from e
-    for g in GROUPS:
+    for g in REQUIRED_GROUPS:
         if g not in present:
-            raise Level1Error(f"{path}: missing group {g!r} (expected groups {', '.join(GROUPS)}; "
+            raise Level1Error(f"{path}: missing group {g!r} (required groups {', '.join(REQUIRED_GROUPS)}; "
                               f"found {', '.join(sorted(present)) or 'none'})")
-    return validate_level1({g: read_group(path, g) for g in GROUPS}, path)
+    return validate_level1({g: read_group(path, g) for g in GROUPS if g in present}, path)
 
 
 def read_quality(path) -> dict:

@@ -253,7 +253,17 @@ def _observation_section(rep, res: Path, window) -> None:
              "peak (deg/s)": float(b["peak_amplitude"].values[k])} for k in range(b.sizes.get("burst", 0))]
     sec.table(rows, caption="First-mode bursts: smoothed envelope above twice its median (spectra.nc, group bursts)",
               id="bursts", fmt=".3g")
-    r = read_group(sp, "ratio")
+    if "lins" in str(b.attrs.get("absent_groups", "")).split():
+        sec.paragraph("INS/LINS first-mode amplitude ratio: unavailable (no LINS in this flight's level-1 data); "
+                      "the LINS panels of the band figure and the LINS spectrograms are not drawn.")
+    else:
+        _ratio_table(sec, read_group(sp, "ratio"))
+    _figure(rep, "spectrogram", res / "figures" / "spectrogram.png", "analyse_spectra")
+    _tvc_tables(rep, sec, res, sp)
+
+
+def _ratio_table(sec, r) -> None:
+    """INS/LINS first-mode amplitude ratio against the FEM slope ratio (spectra.nc, group ratio)."""
     with np.errstate(invalid="ignore"):
         rows = []
         for plane in ("pitch", "yaw"):
@@ -270,7 +280,10 @@ def _observation_section(rep, res: Path, window) -> None:
                             "'INS/LINS 4 Hz amplitude ratio (estimated rate over LINS, uncorrected)' of the tables "
                             "above is the same ratio without that correction, as the on-board rate shows it",
               id="ins-lins-ratio", fmt=".3g")
-    _figure(rep, "spectrogram", res / "figures" / "spectrogram.png", "analyse_spectra")
+
+
+def _tvc_tables(rep, sec, res: Path, sp: Path) -> None:
+    """TVC check figure and table (spectra.nc, group tvc_check)."""
     _figure(rep, "tvc_check", res / "figures" / "tvc_check.png", "analyse_spectra")
     tv = read_group(sp, "tvc_check")
     rows = []
@@ -376,10 +389,15 @@ def _discrepancy_tables(sec, disc: dict) -> None:
     sec.key_values({k: v for k, v in kv.items() if v is not None}, caption="Reconstruction summary (discrepancy.json)",
                    id="reconstruction-summary", fmt=".4g")
     flight, nominal = disc.get("flight", {}), disc.get("nominal", {})
+    unavailable = disc.get("unavailable", {})  # features the flight cannot have (no LINS)
+    if unavailable:
+        sec.paragraph("Features unavailable for this flight, left out of the comparison and of the likelihood: "
+                      + "; ".join(f"{_label(k)} {why}" for k, why in unavailable.items()) + ".")
     rows = []
     for k in _feature_order(flight):
         m = nominal.get(k, [np.nan, np.nan, 0])
-        rows.append({"feature": _label(k), "flight": _display(k, flight[k]), "nominal (ensemble mean)": _display(k, m[0]),
+        rows.append({"feature": _label(k), "flight": unavailable.get(k) or _display(k, flight[k]),
+                     "nominal (ensemble mean)": _display(k, m[0]),
                      "nominal spread": _spread(k, m[1])})
     sec.table(rows, caption="Every feature of the flight against the nominal reconstruction (same estimator on both; "
                             "discrepancy.json)", id="features-nominal")
@@ -944,6 +962,10 @@ def _verdict_section(rep, res: Path, hyps: dict, v: Verdict | None, window) -> N
     words = {"nothing_to_explain": "nothing to explain", "explained": "explained",
              "unexplained": "unexplained by the listed causes"}[outcome]
     sec.paragraph(f"Verdict: {words}. {v.summary[0].upper() + v.summary[1:] if v.summary else ''}")
+    unavailable = (v.inference or {}).get("unavailable", {})
+    if unavailable:
+        sec.paragraph("The likelihood runs over the features available; "
+                      + "; ".join(f"{_label(k)} {why}" for k, why in unavailable.items()) + ".")
     _posterior_tables(sec, v, vh)
     _, stale = _final_results(hyps, v)
     if stale:

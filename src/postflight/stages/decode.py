@@ -131,6 +131,8 @@ def stage_ingest(mission_path, level1_out, quality_out, sounding_out, *, telemet
         quality = level1.read_quality(level1_out) or {
             "format": "level-1 NetCDF", "source": src["path"].name,
             "note": "given as level-1: no decoding, no frame counts"}
+        if level1.absent_groups(groups):  # a flight without LINS: said in decode_quality.json too
+            quality["absent_groups"] = list(level1.absent_groups(groups))
         # coverage measured on the level-1 data themselves (NaN = missing); the copied file keeps its record
         quality["coverage"], quality["coverage_warnings"] = coverage_record(
             {g: group_coverage(ds) for g, ds in groups.items()}, windows, source=str(src["path"]),

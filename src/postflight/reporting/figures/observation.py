@@ -42,7 +42,9 @@ def plot_band(out: dict, path) -> Path:
     Parameters
     ----------
     out : dict of str to xarray.Dataset
-        Groups of ``spectra.nc`` (``band_ins``, ``band_lins``, ``bursts``, ``ratio``).
+        Groups of ``spectra.nc`` (``band_ins``, ``band_lins``, ``bursts``, ``ratio``). Without
+        ``band_lins`` (a flight without LINS) the LINS and ratio panels are dropped and the
+        figure says so.
     path : path-like
         PNG to write.
 
@@ -50,9 +52,14 @@ def plot_band(out: dict, path) -> Path:
     -------
     pathlib.Path
     """
-    fig, ax = plt.subplots(5, 1, figsize=(7.5, 10.5), sharex=True)
+    has_lins = "band_lins" in out
+    if not has_lins:
+        fig, ax = plt.subplots(2, 1, figsize=(7.5, 5.5), sharex=True)
+    else:
+        fig, ax = plt.subplots(5, 1, figsize=(7.5, 10.5), sharex=True)
     masked = False
-    for i, (sensor, ds) in enumerate((("INS (estimated)", out["band_ins"]), ("LINS", out["band_lins"]))):
+    sensors = [("INS (estimated)", out["band_ins"])] + ([("LINS", out["band_lins"])] if has_lins else [])
+    for i, (sensor, ds) in enumerate(sensors):
         for j, plane in enumerate(_PLANES):
             a = ax[2 * i + j]
             t = ds["time"].values
@@ -65,6 +72,8 @@ def plot_band(out: dict, path) -> Path:
             a.grid(alpha=0.3)
     b = out["bursts"]
     for k in range(b.sizes.get("burst", 0)):
+        if not has_lins and str(b["sensor"].values[k]) != "ins":
+            continue
         row = 2 * (0 if str(b["sensor"].values[k]) == "ins" else 1) + _PLANES.index(str(b["plane"].values[k]))
         ax[row].axvspan(float(b["start"].values[k]), float(b["end"].values[k]), color="tab:orange", alpha=0.2, lw=0)
     handles = [plt.Line2D([], [], color="0.6", lw=0.8, label="band-passed"),
@@ -73,6 +82,13 @@ def plot_band(out: dict, path) -> Path:
     if masked:
         handles.append(Patch(color="tab:blue", alpha=0.12, label="lost frame + filter settling"))
     fig.legend(handles=handles, loc="upper center", ncol=len(handles), frameon=False)
+    if not has_lins:
+        ax[0].set_title("no LINS in this flight: LINS band and INS/LINS ratio unavailable", fontsize=9)
+        ax[1].set_xlabel("time from lift-off (s)")
+        fig.tight_layout(rect=(0, 0, 1, 0.94))
+        p = save_figure(fig, path, dpi=DPI)
+        plt.close(fig)
+        return p
     r = out["ratio"]
     for plane, mk in zip(_PLANES, ("-", "--")):
         ax[4].plot(r["time"].values, r[f"ratio_{plane}"].values, mk, label=f"measured, {plane}")
@@ -91,6 +107,9 @@ def plot_band(out: dict, path) -> Path:
 def plot_spectrogram(sg: xr.Dataset, track_t, track_f, path) -> Path:
     """LINS rate spectrograms (dB) up to 15 Hz with the tracked first-mode frequency.
 
+    A flight without LINS (no ``lins_pitch`` in ``sg``) shows the INS estimated-rate
+    spectrograms instead (25 Hz: up to 12.5 Hz), and the panels say so.
+
     Parameters
     ----------
     sg : xarray.Dataset
@@ -107,12 +126,14 @@ def plot_spectrogram(sg: xr.Dataset, track_t, track_f, path) -> Path:
     pathlib.Path
     """
     fig, ax = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True)
-    f = sg["frequency"].values
+    has_lins = "lins_pitch" in sg
+    sensor, fname, tname = ("LINS", "frequency", "time") if has_lins else ("INS (no LINS)", "frequency_ins", "time_ins")
+    f = sg[fname].values
     keep = f <= _F_MAX
     cmap = plt.get_cmap("viridis").with_extremes(bad="0.85")
     dbs = {}
     for plane in _PLANES:
-        s = sg[f"lins_{plane}"].values[keep]
+        s = sg[f"lins_{plane}" if has_lins else f"ins_{plane}"].values[keep]
         with np.errstate(divide="ignore", invalid="ignore"):
             dbs[plane] = 10 * np.log10(np.where(s > 0, s, np.nan))
     ridge = np.concatenate([d[f[keep] >= _RIDGE_BAND_MIN].ravel() for d in dbs.values()])
@@ -122,9 +143,9 @@ def plot_spectrogram(sg: xr.Dataset, track_t, track_f, path) -> Path:
     for a, plane in zip(ax, _PLANES):
         db = dbs[plane]
         gap = gap or bool(np.any(np.all(~np.isfinite(db), axis=0)))
-        m = a.pcolormesh(sg["time"].values, f[keep], db, shading="nearest", cmap=cmap, vmin=lims[0], vmax=lims[1])
+        m = a.pcolormesh(sg[tname].values, f[keep], db, shading="nearest", cmap=cmap, vmin=lims[0], vmax=lims[1])
         a.plot(track_t, track_f, color="tab:red", ls=(0, (4, 4)), lw=1.0, alpha=0.85)
-        a.set_ylabel(f"LINS {plane}\nfrequency (Hz)")
+        a.set_ylabel(f"{sensor} {plane}\nfrequency (Hz)")
         a.set_ylim(0, f[keep].max())
         fig.colorbar(m, ax=a, label="dB (deg/s)$^2$/Hz", extend="both")
     handles = [plt.Line2D([], [], color="tab:red", ls=(0, (4, 4)), lw=1.0, label="tracked first mode")]
