@@ -42,6 +42,7 @@ COMMANDS = {
     "campaign": "campaign",
     "validation": "validation",
     "mission": "mission",
+    "export-flight-software": "mission",
     "oma": "oma",
 }
 

@@ -138,6 +138,15 @@ properties:
       drift_gain: {$ref: "#/$defs/quantity", description: Drift-velocity loop gain relative to the attitude loop (1).}
       schedule_velocities: {$ref: "#/$defs/quantity", description: Gain-scheduling breakpoints (m/s).}
       bending_filter: {$ref: "#/$defs/quantity", description: "Bending filter parameters; [] lets postflight design them."}
+      flight_software:
+        type: object
+        description: "The flight software given instead of designed from the targets above: {file: NetCDF} (schema in postflight.vehicle.flight_software_io) or {plugin: entry-point name in the group postflight.flight_software}."
+        additionalProperties: false
+        minProperties: 1
+        maxProperties: 1
+        properties:
+          file: {type: string}
+          plugin: {type: string}
   wind:
     type: object
     description: Wind model constants.

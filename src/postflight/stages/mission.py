@@ -31,8 +31,18 @@ def _cmd_plot(args) -> int:
     return 0
 
 
+def _cmd_export_fsw(args) -> int:
+    from ..vehicle.flight_software import flight_software
+    from ..vehicle.flight_software_io import write_flight_software
+    from ..vehicle.mission import load_mission
+
+    m = load_mission(args.mission)
+    print(write_flight_software(flight_software(m), args.out, mission_name=m.name))
+    return 0
+
+
 def register_cli(subparsers) -> None:
-    """Add ``postflight mission check`` and ``postflight mission plot``.
+    """Add ``postflight mission check``, ``postflight mission plot`` and ``postflight export-flight-software``.
 
     Parameters
     ----------
@@ -52,3 +62,8 @@ def register_cli(subparsers) -> None:
     c.add_argument("mission", type=Path, metavar="MISSION.yaml", help="mission file")
     c.add_argument("--out", type=Path, required=True, help="HTML page to write")
     c.set_defaults(func=_cmd_plot)
+    p = subparsers.add_parser("export-flight-software", help="write a mission's TVC law as data (NetCDF; a mission "
+                                                             "gives it back with control.flight_software: {file: ...})")
+    p.add_argument("mission", type=Path, metavar="MISSION.yaml", help="mission file")
+    p.add_argument("--out", type=Path, required=True, help="flight-software NetCDF to write")
+    p.set_defaults(func=_cmd_export_fsw)

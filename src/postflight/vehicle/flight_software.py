@@ -732,7 +732,9 @@ def flight_software(mission) -> Controller:
     """The TVC law as flown: gains scheduled on the pre-flight trajectory (model atmosphere, no sounding).
 
     Both the synthetic truth and every analysis simulation use this, so the analysts know
-    the flight software exactly, as they would in reality.
+    the flight software exactly, as they would in reality. A mission that gives its own law in
+    ``control.flight_software`` (a file or a plugin, :mod:`postflight.vehicle.flight_software_io`)
+    flies that one instead of the designed one.
 
     Parameters
     ----------
@@ -743,7 +745,12 @@ def flight_software(mission) -> Controller:
     Controller
     """
     from .atmosphere import Atmosphere
+    from .flight_software_io import given_flight_software
     from .trajectory import compute_trajectory
+
+    given = given_flight_software(mission)
+    if given is not None:
+        return given
 
     pre = compute_trajectory(mission, Atmosphere(mission.spec["atmosphere"]["model"]))
     return build_controller(mission, pre)
