@@ -115,7 +115,7 @@ def test_decide_names_the_most_probable_model_only_when_it_explains_the_flight(b
 def test_a_diverging_ensemble_is_said_to_diverge_never_to_agree():
     # VV02's delay: the ensemble mean 4 Hz level on LINS 600 times the flight, with a spread so large
     # that the flight sits at -2 sigma of it; the evidence must read "diverges", with no sigma.
-    from postflight.diagnosis.hypotheses import DIVERGED_FACTOR
+    from postflight.diagnosis.catalogue import DIVERGED_FACTOR
 
     fl = {k: 0.0 for k in FEATURES}
     hm = np.log(600.0)

@@ -94,3 +94,18 @@ def test_a_plugin_gives_the_law(tmp_path, monkeypatch):
     with pytest.raises(MissionError, match=r"no entry point 'other' in group postflight.flight_software \(installed: "
                                            r"testlv\)"):
         flight_software(load_mission(_mission_with(tmp_path, {"plugin": "other"})))
+
+
+def test_a_law_that_disagrees_with_the_mission_is_refused_and_parameters_are_read_by_label(tmp_path):
+    fsw = tmp_path / "fsw.nc"
+    law = flight_software(load_mission(MISSION))
+    fio.write_flight_software(law, fsw)
+    with xr.open_dataset(fsw) as d:
+        d = d.load()
+    d.isel(bending_parameter=slice(None, None, -1)).to_netcdf(tmp_path / "reversed.nc")  # same law, other order
+    assert fio.read_flight_software(tmp_path / "reversed.nc").bending == law.bending
+    d["sample_period"] = d["sample_period"] * 2
+    d.to_netcdf(tmp_path / "slow.nc")
+    with pytest.raises(MissionError, match=r"the law's sample period \(s\) is 0.08, the mission's "
+                                           r"control.sample_rate gives 0.04"):
+        flight_software(load_mission(_mission_with(tmp_path, {"file": str(tmp_path / "slow.nc")})))

@@ -130,3 +130,13 @@ def test_mission_plot_draws_the_model_on_one_page(tmp_path):
     assert "passes (postflight mission check)" in text
     assert "vehicle.liftoff_mass" in text and "public: VV01 lift-off mass" in text
     assert '<table id="slopes">' in text
+
+
+def test_wrong_types_are_lines_not_tracebacks(tmp_path):
+    path = _copy(tmp_path)
+    _edit(path, lambda s: (s["vehicle"]["files"].update(fem_modes=["a", "b"]),
+                           s["vehicle"]["liftoff_mass"].update(value=[137000.0])))
+    problems = check_mission(path)
+    text = "\n".join(problems)
+    assert "key vehicle.files.fem_modes: expected a file path, got ['a', 'b']" in text
+    assert "key vehicle.liftoff_mass: expected one number, got [137000.0]" in text

@@ -95,3 +95,20 @@ def test_bad_records_get_clear_errors(tmp_path):
     with pytest.raises(ConfigError, match="no time column or coordinate: give --fs"):
         read_record(tmp_path / "n.npy")
     assert cli.main(["oma", str(tmp_path / "n.npy"), "--out", str(tmp_path / "o.nc")]) == 2
+
+
+def test_csv_cells_and_settings_that_cannot_be_used_are_named(tmp_path):
+    p = tmp_path / "r.csv"
+    lines = [f"{0.01 * k:.2f},{np.sin(k):.6f},{np.cos(k):.6f}" for k in range(400)]
+    body = "\n".join(lines) + "\n"
+    bad = list(lines)
+    bad[10] = "0.10,1.2.3,0.5"
+    p.write_text("time [s],a [m/s2],b [m/s2]\n" + "\n".join(bad) + "\n")
+    with pytest.raises(ConfigError, match=r"line 12, column a: '1.2.3' is not a number"):
+        read_record(p)
+    p.write_text("\ufefftime [s],a [m/s2],b [m/s2]\n" + body)           # a BOM, units in brackets
+    y, fs, names = read_record(p)
+    assert names == ["a", "b"] and fs == pytest.approx(100.0) and y.shape == (400, 2)
+    np.save(tmp_path / "s.npy", np.random.default_rng(0).standard_normal((2000, 2)))
+    assert cli.main(["oma", str(tmp_path / "s.npy"), "--fs", "100", "--lag", "20", "--out",
+                     str(tmp_path / "o.nc")]) == 2

@@ -167,6 +167,10 @@ FEATURES: dict[str, FeatureSpec] = {
     )
 }
 
+#: A model's level this many times above both the flight's and the nominal's: its ensemble diverges (the
+#: evidence says "diverges" without a sigma, the report's figures draw it on the axis edge).
+DIVERGED_FACTOR = 100.0
+
 #: The observables the discrepancy is stated in (log amplitudes): observable name -> feature.
 PRIMARY: dict[str, str] = {"a4": "a4_est", "rigid": "rigid_tvc_tail"}
 

@@ -24,7 +24,7 @@ import logging
 import numpy as np
 import xarray as xr
 
-from .catalogue import FEATURES, HYPOTHESES, MESO_RMS_MEASURED, PRIMARY
+from .catalogue import DIVERGED_FACTOR, FEATURES, HYPOTHESES, MESO_RMS_MEASURED, PRIMARY
 from .reconstruct import (AnalysisContext, Variant, discrepancy, envelope_dataset, features_dataset,
                           member_matrix, members_dataset, read_summary, sigma_floor, summarise)
 from .results import HypothesisResult
@@ -33,7 +33,6 @@ __all__ = ["HYPOTHESES", "variant_for", "fit_hypothesis", "compare", "ZERO_DAMPI
 
 ZERO_DAMPING = 5e-4  # 1: a fitted structural damping at or below this "needs zero damping"
 MOVE_SIGMA = 2.0  # a hypothesis "moves" a feature when it shifts its mean by more than this many sigma
-DIVERGED_FACTOR = 100.0  # a model level this many times above the flight and the nominal: the ensemble diverges
 Z2_CAP = 25.0  # cap of one feature's z^2 in the misfit score (5 sigma): one wild feature does not rank alone
 REFINE_PASSES = 2  # refinement passes after the grid, each adding 3 values inside the bracket
 REFINE_POINTS = 5  # points of each refinement linspace (its 3 interior ones are simulated)

@@ -47,7 +47,12 @@ def _parse_header(path: Path, line: list[str]) -> list[tuple[str, float | None, 
             raise Level1Error(f"{path}: line 1, column {j + 1}: header {cell!r} is not 'name [unit]' "
                               "(or 'acc_pitch@STATION [m/s2]' for an accelerometer)")
         name, station, unit = m.group(1), m.group(2), m.group(3).strip()
-        out.append((name, float(station) if station is not None else None, unit))
+        try:
+            st = float(station) if station is not None else None
+        except ValueError:
+            raise Level1Error(f"{path}: line 1, column {j + 1}: station {station!r} of {name} is not a number "
+                              "(expected e.g. acc_pitch@3.0 [m/s2])") from None
+        out.append((name, st, unit))
     names = [(n, s) for n, s, _ in out]
     dup = {x for x in names if names.count(x) > 1}
     if dup:
@@ -79,17 +84,18 @@ def read_csv_group(path, group: str) -> tuple[xr.Dataset, dict]:
     """
     path = Path(path)
     try:
-        with open(path, newline="") as fh:
+        with open(path, newline="", encoding="utf-8-sig") as fh:  # utf-8-sig: a spreadsheet's BOM is not a name
             rows = list(csv.reader(fh))
-    except OSError as e:
-        raise Level1Error(f"{path}: cannot read ({e.strerror})") from e
-    rows = [r for r in rows if r and not (len(r) == 1 and not r[0].strip())]
-    if len(rows) < 2:
+    except (OSError, UnicodeDecodeError) as e:
+        raise Level1Error(f"{path}: cannot read ({getattr(e, 'strerror', None) or e})") from e
+    # keep each row's line number in the file (blank lines are skipped, not renumbered)
+    numbered = [(i, r) for i, r in enumerate(rows, start=1) if r and not (len(r) == 1 and not r[0].strip())]
+    if len(numbered) < 2:
         raise Level1Error(f"{path}: expected a header line and at least one row of samples")
-    cols = _parse_header(path, rows[0])
+    cols = _parse_header(path, numbered[0][1])
     n = len(cols)
-    data = np.full((len(rows) - 1, n), np.nan)
-    for i, r in enumerate(rows[1:], start=2):
+    data = np.full((len(numbered) - 1, n), np.nan)
+    for k, (i, r) in enumerate(numbered[1:]):
         if len(r) != n:
             raise Level1Error(f"{path}: line {i}: {len(r)} cells, expected {n} (one per header column)")
         for j, cell in enumerate(r):
@@ -97,7 +103,7 @@ def read_csv_group(path, group: str) -> tuple[xr.Dataset, dict]:
             if c == "" or c.lower() == "nan":
                 continue
             try:
-                data[i - 2, j] = float(c)
+                data[k, j] = float(c)
             except ValueError:
                 raise Level1Error(f"{path}: line {i}, column {cols[j][0]}: {cell!r} is not a number") from None
     names = [c[0] for c in cols]
@@ -109,7 +115,7 @@ def read_csv_group(path, group: str) -> tuple[xr.Dataset, dict]:
     t = data[:, jt]
     if not np.all(np.isfinite(t)):
         i = int(np.flatnonzero(~np.isfinite(t))[0])
-        raise Level1Error(f"{path}: line {i + 2}: time is empty (every row needs its time)")
+        raise Level1Error(f"{path}: line {numbered[i + 1][0]}: time is empty (every row needs its time)")
     schema = SCHEMA[group]
     variables, missing = {}, 0
     if group == "acc":

@@ -148,8 +148,13 @@ def find_browser() -> str | None:
 
 
 def _run(exe: str, args: list, profile: str, timeout: float) -> subprocess.CompletedProcess:
-    return subprocess.run([exe, *_FLAGS, f"--user-data-dir={profile}", *args], capture_output=True, text=True,
-                          timeout=timeout, check=False)
+    try:
+        return subprocess.run([exe, *_FLAGS, f"--user-data-dir={profile}", *args], capture_output=True, text=True,
+                              timeout=timeout, check=False)
+    except subprocess.TimeoutExpired:
+        raise ConfigError(f"the browser ({exe}) did not finish within {timeout:g} s") from None
+    except OSError as e:
+        raise ConfigError(f"the browser ({exe}) cannot be run: {e}") from None
 
 
 def check_report(html_path, *, width: int = 1400, screenshot=None, screenshot_height: int = 1100,
@@ -208,6 +213,7 @@ def check_report(html_path, *, width: int = 1400, screenshot=None, screenshot_he
         if screenshot is not None:
             shot = Path(screenshot)
             shot.parent.mkdir(parents=True, exist_ok=True)
+            shot.unlink(missing_ok=True)  # a screenshot left by an earlier run must not pass for this one
             # the report without the probe: the screenshot shows exactly the file
             s = _run(exe, [f"--window-size={width},{screenshot_height}", f"--screenshot={shot.resolve()}",
                            html_path.resolve().as_uri()], profile, timeout)

@@ -109,7 +109,8 @@ def campaign_rows(verdicts: list[dict]) -> list[dict]:
             lead_text = observable_name(lead[0])
         else:  # nothing discrepant (or a verdict without observables): the 4 Hz ratio
             ratio = float(v["discrepancy"]["ratio"])
-            lead_text = "none" if obs else "4 Hz level (no per-observable discrepancy in this verdict)"
+            lead_text = ("none (the ratio shown is the 4 Hz level's)" if obs
+                         else "4 Hz level (no per-observable discrepancy in this verdict)")
         og = (gain.get("observables") or {}).get(lead[0]) if lead else None
         rows.append({
             "mission": v["mission"],

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ..diagnosis.catalogue import FEATURES, hypothesis_names
+from ..diagnosis.catalogue import DIVERGED_FACTOR, FEATURES, hypothesis_names
 from ..diagnosis.results import HypothesisResult, Verdict, read_hypothesis, read_verdict
 from ..errors import ConfigError
 from ..provenance import read_group
@@ -571,7 +571,7 @@ def _modal_force(sec, res: Path) -> None:
     for p, c in (("pitch", "tab:blue"), ("yaw", "tab:red")):
         env = m["force_envelope"].sel(plane=p).values
         ax[0].semilogy(t, env, color=c, lw=1.0, label=f"reconstructed force envelope, {p}")
-        ok = np.isfinite(env) & (env > 0) & np.isfinite(exc) & (exc > 0)
+        ok = inwin & np.isfinite(env) & (env > 0) & np.isfinite(exc) & (exc > 0)  # scale from the feature window
         k = float(np.exp(np.median(np.log(env[ok]) - np.log(exc[ok])))) if ok.any() else np.nan
         ax[0].semilogy(t, k * exc, color=c, lw=1.0, ls="--",
                        label=f"pdyn Sref CNaPhi_1 / V x {k:.3g} m/s, {p}")
@@ -600,7 +600,8 @@ def _modal_force(sec, res: Path) -> None:
     rows = [{"plane": p,
              "r, log force envelope vs log(pdyn/V CNaPhi_1), feature window": m.attrs.get(
                  f"envelope_excitation_correlation_{p}"),
-             "median equivalent wind (m/s)": float(np.nanmedian(m["equivalent_wind"].sel(plane=p).values)),
+             "median equivalent wind in the feature window (m/s)": float(np.nanmedian(
+                 m["equivalent_wind"].sel(plane=p).values[inwin])),
              "NIS inside its 95 % band": m.attrs.get(f"nis_fraction_inside_95_{p}")} for p in ("pitch", "yaw")]
     lo_hi = f"{float(band[0]):.3g}-{float(band[1]):.3g}" if band is not None else "n/a"
     sec.table(rows, caption="Does the 4 Hz forcing follow the wind's excitation shape? Correlation of the reconstructed "
@@ -651,15 +652,19 @@ def _wind_reconstruction(sec, res: Path) -> None:
                     "wind; wind_reconstruction.nc, wind.nc).", id="wind-reconstruction")
     plt.close(fig)
     band = w.attrs.get("nis_band_95")
+    top = float(sounding.attrs.get("sounding_top_m", 20000.0)) if sounding is not None else 20000.0
+    hs = w["altitude"].values
+    measured = (hs > 2000.0) & (hs < min(top, 20000.0))  # where the sounding measured (above: extrapolated)
+    rms_key = f"RMS reconstructed - sounding, 2-{min(top, 20000.0) / 1e3:.1f} km (m/s)"
     rows = []
     for p in ("pitch", "yaw"):
         nis = w["nis"].sel(plane=p).values
+        diff = (w["wind_normal_lowfreq"].sel(plane=p).values - np.interp(
+            w["time"].values, sounding["time"].values, sounding[f"wind_{p}"].values)) if sounding is not None else None
         rows.append({"plane": p, "NIS inside its 95 % band": w.attrs.get(f"nis_fraction_inside_95_{p}"),
                      "mean NIS": float(np.nanmean(nis)), "expected mean (dof)": w.attrs.get("nis_dof"),
-                     "RMS reconstructed - sounding (m/s)": float(np.sqrt(np.nanmean(
-                         (w["wind_normal_lowfreq"].sel(plane=p).values - np.interp(
-                             w["time"].values, sounding["time"].values, sounding[f"wind_{p}"].values)) ** 2)))
-                     if sounding is not None else None,
+                     rms_key: float(np.sqrt(np.nanmean(diff[measured] ** 2))) if diff is not None and measured.any()
+                     else None,
                      "max |angle of attack| (deg)": float(np.nanmax(np.abs(w["alpha"].sel(plane=p).values)))})
     lo_hi = f"{float(band[0]):.3g}-{float(band[1]):.3g}" if band is not None else "n/a"
     sec.table(rows, caption=f"Consistency of the wind reconstruction: normalised innovations squared inside their "
@@ -807,15 +812,16 @@ def _hypotheses_section(rep, res: Path, verdict, window) -> dict:
     return final
 
 
-#: A model level more than this factor beyond the flight and the nominal is drawn at the axis edge as diverged.
-_DIVERGED_FACTOR = 1e3
+#: A model level more than this factor above both the flight and the nominal is drawn at the axis edge as
+#: diverged: the same rule as the evidence's "diverges" (postflight.diagnosis.catalogue.DIVERGED_FACTOR).
+_DIVERGED_FACTOR = DIVERGED_FACTOR
 
 
 def _clip_axis(a, values, refs):
     """Log y-limits around the physical range (the references, the finite values below the divergence
     factor); returns the mask of the values beyond it, which the caller draws at the edge."""
     refs = [r for r in refs if np.isfinite(r) and r > 0]
-    top = max(refs) * _DIVERGED_FACTOR if refs else np.inf
+    top = max(refs) * _DIVERGED_FACTOR if refs else np.inf  # above both the flight and the nominal
     bot = min(refs) / _DIVERGED_FACTOR if refs else 0.0
     v = np.asarray(values, float)
     inside = v[np.isfinite(v) & (v <= top) & (v >= bot)]
@@ -865,7 +871,7 @@ def _fit_figure(sec, hyps: dict, window, observables=("a4",)) -> None:
                        label="model (ensemble mean)")
             if div.any():
                 a.plot(x[div], np.full(div.sum(), a.get_ylim()[1]), "^", color="tab:purple", ms=6, clip_on=False,
-                       label=f"diverged (> {_DIVERGED_FACTOR:.0e} x the flight)")
+                       label=f"diverged (> {_DIVERGED_FACTOR:g} x the flight and the nominal)")
             if "flight" in fl:
                 a.axhline(np.exp(fl["flight"]), color="k", lw=1.0, label="flight")
             if "nominal" in fl:
@@ -892,7 +898,7 @@ def _fit_figure(sec, hyps: dict, window, observables=("a4",)) -> None:
     sec.figure(fig, "Fit of each hypothesis to the discrepant observable(s): " + words + ", simulated over the "
                     "parameter grid (ensemble mean), against the flight's level and the nominal reconstruction's; "
                     "the dashed line is the grid fit. A grid point whose level diverges (more than "
-                    f"{_DIVERGED_FACTOR:.0e} times the flight) is a triangle on the top edge, not part of the axis "
+                    f"{_DIVERGED_FACTOR:g} times both the flight and the nominal) is a triangle on the top edge, not part of the axis "
                     "(hypotheses/*.json, grid).", id="hypothesis-fits")
     plt.close(fig)
 
@@ -916,11 +922,12 @@ def _levels_figure(sec, ep: Path, observables) -> None:
         groups = [("nominal", np.exp(e["primary_nominal_members"].sel(observable=o).values), "tab:blue"),
                   ("extended", np.exp(e["primary_extended_members"].sel(observable=o).values), "tab:orange")]
         allv = np.concatenate([g[1] for g in groups])
-        div = _clip_axis(a, allv, [fl, float(np.median(groups[0][1]))])
+        refs = [fl, float(np.median(groups[0][1]))]
+        _clip_axis(a, allv, refs)
         top = a.get_ylim()[1]
         rng = np.random.default_rng(0)  # fixed jitter: the figure is the same on every run
         for i, (name, v, c) in enumerate(groups):
-            d = np.isfinite(v) & (v > fl * _DIVERGED_FACTOR)
+            d = np.isfinite(v) & (v > max(refs) * _DIVERGED_FACTOR)
             xj = i + rng.uniform(-0.15, 0.15, v.size)
             a.semilogy(xj[~d], v[~d], "o", color=c, ms=5, alpha=0.8, label=f"{name} ensemble members")
             if d.any():
@@ -935,14 +942,13 @@ def _levels_figure(sec, ep: Path, observables) -> None:
         a.set_ylabel(f"level ({units.get(o, '')})", fontsize=9)
         a.tick_params(labelsize=9)
         a.grid(alpha=0.3, which="both", axis="y")
-        del div
     handles, labels = ax[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=9, frameon=False)  # below the data
     fig.tight_layout(rect=(0, 0.1, 1, 1))
     sec.figure(fig, "The discrepant observable(s) in flight (black line) against each member of the nominal "
                     "reconstruction and of the extended model (nominal plus the named cause at its posterior median); "
                     "bars are the ensemble medians; a member more than "
-                    f"{_DIVERGED_FACTOR:.0e} times the flight is shown as diverged on the top edge (extended.nc, "
+                    f"{_DIVERGED_FACTOR:g} times both the flight and the nominal median is shown as diverged on the top edge (extended.nc, "
                     "primary_*).", id="verdict-levels")
     plt.close(fig)
 

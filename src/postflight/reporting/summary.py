@@ -162,6 +162,8 @@ def _observed(s: Summary, disc_obs: dict, res: Path, windows: dict) -> None:
         if not isinstance(d, dict) or d.get("feature") not in FEATURES:
             continue
         rows.append((obs, d, _sigma(d)))
+    if not rows:  # no discrepancy record: say nothing rather than "nothing departs"
+        return
     discrepant = [r for r in rows if r[1].get("discrepant")]
     discrepant.sort(key=lambda r: -abs(r[2]))
     if discrepant:
@@ -172,7 +174,7 @@ def _observed(s: Summary, disc_obs: dict, res: Path, windows: dict) -> None:
         when = f" over {w[0]:g}-{w[1]:g} s" if w else ""
         ratio = math.exp(d["log_ratio"])
         sent = (f"The {observable_name(obs)}{when} is {_level(d['feature'], d['flight_log'])} in flight against "
-                f"{_level(d['feature'], d['nominal_log'])} for the nominal reconstruction (ensemble mean): x{_g(ratio)}, "
+                f"{_level(d['feature'], d['nominal_log'])} for the nominal reconstruction (ensemble geometric mean): x{_g(ratio)}, "
                 f"{abs(z):.1f} sigma {'above' if z > 0 else 'below'} it.")
         if obs == "a4":
             b = _bursts(res, w)
@@ -220,14 +222,16 @@ def _verdict(s: Summary, v: dict) -> None:
             text += f" The flight passes the model's posterior-predictive check (joint p = {ppc['joint']:.2g})."
         others = [(k, q) for k, q in ranked if k != key][:1]
         if others:
-            text += f" Next most probable: {others[0][0]} ({others[0][1]:.2g})."
+            words = " and ".join(_cause_words(x) for x in others[0][0].split("+")) if others[0][0] != "nothing" \
+                else "no listed cause"
+            text += f" Next most probable: {words} ({others[0][1]:.2g})."
     elif s.outcome == "nothing_to_explain":
         p = post.get("nothing")
         text = "Nothing to explain: the nominal reconstruction reproduces the flight" + (
             f" (posterior probability of no listed cause {p:.2f})." if p is not None else ".")
     else:
         best = ranked[0] if ranked else (None, None)
-        fail = ", ".join(ppc.get("failing") or []) or "the joint check"
+        fail = ", ".join(FEATURES[k].label if k in FEATURES else k for k in ppc.get("failing") or []) or "the joint check"
         text = ("Unexplained by the listed causes: the most probable model"
                 + (f", {best[0]} ({best[1]:.2f})," if best[0] else "")
                 + f" fails its posterior-predictive check (joint p = {ppc.get('joint', float('nan')):.2g}; "
@@ -236,8 +240,12 @@ def _verdict(s: Summary, v: dict) -> None:
 
 
 def _cause_range(h: str, v: dict, mission) -> str | None:
-    """The named cause's posterior against its foreseen range (or the measured range of the wind)."""
-    iv = (v.get("interval") or {}).get(h)
+    """The named cause's posterior against its foreseen range (or the measured range of the wind).
+
+    For a pair, the parameter's interval is the pair model's (``interval["a+b"][h]``)."""
+    cause = list(v.get("cause") or [])
+    intervals = v.get("interval") or {}
+    iv = (intervals.get("+".join(sorted(cause))) or {}).get(h) if len(cause) > 1 else intervals.get(h)
     d = (v.get("hypotheses") or {}).get(h) or {}
     spec = HYPOTHESES.get(h)
     if not iv or spec is None:

@@ -22,6 +22,7 @@ Example
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -72,12 +73,29 @@ def read_record(path, *, fs=None, channels=None) -> tuple[np.ndarray, float, lis
             names = [str(i) for i in range(a.shape[1])]
             y = a.astype(float)
         elif suffix == ".csv":
-            with open(path) as fh:
-                header = fh.readline().strip()
-            names = [h.strip() for h in header.lstrip("#").split(",")]
-            a = np.genfromtxt(path, delimiter=",", skip_header=1, dtype=float, ndmin=2)
-            if a.shape[1] != len(names):
-                raise ConfigError(f"{path}: {a.shape[1]} columns of data but {len(names)} names in the header")
+            with open(path, encoding="utf-8-sig") as fh:
+                lines = fh.read().splitlines()
+            # names without a trailing "[unit]" (the level1 from-csv convention)
+            names = [re.sub(r"\s*\[[^\]]*\]\s*$", "", h.strip()) for h in lines[0].lstrip("#").split(",")]
+            rows = []
+            for i, line in enumerate(lines[1:], start=2):
+                if not line.strip():
+                    continue
+                cells = line.split(",")
+                if len(cells) != len(names):
+                    raise ConfigError(f"{path}: line {i}: {len(cells)} cells, expected {len(names)} (the header's)")
+                row = []
+                for j, c in enumerate(cells):
+                    c = c.strip()
+                    if c == "" or c.lower() == "nan":
+                        row.append(np.nan)  # a gap
+                        continue
+                    try:
+                        row.append(float(c))
+                    except ValueError:
+                        raise ConfigError(f"{path}: line {i}, column {names[j]}: {c!r} is not a number") from None
+                rows.append(row)
+            a = np.array(rows, float).reshape(len(rows), len(names))
             for tname in ("time", "time_s"):
                 if tname in names:
                     j = names.index(tname)
@@ -100,6 +118,8 @@ def read_record(path, *, fs=None, channels=None) -> tuple[np.ndarray, float, lis
                 t = ds[dim].values.astype(float)
         else:
             raise ConfigError(f"{path}: unknown record format {suffix!r} (expected .npy, .csv or .nc)")
+    except ConfigError:
+        raise
     except (OSError, ValueError) as e:
         raise ConfigError(f"{path}: cannot read the record ({e})") from e
     if channels:
@@ -167,10 +187,18 @@ def run_oma(y, fs, names, *, methods=METHODS, band=None, lag_s=None, orders=None
     y = np.asarray(y, float)
     n, nch = y.shape
     gaps = bool(np.any(~np.isfinite(y)))
-    duration = n / fs
+    empty = [names[j] for j in range(nch) if not np.any(np.isfinite(y[:, j]))]
+    if empty:
+        raise ConfigError(f"channel {empty[0]!r} has no sample: leave it out (--channels)")
+    duration = float(np.sum(np.all(np.isfinite(y), axis=1))) / fs  # the time with data, for Au's bound
     if lag_s is None:
-        lag_s = min(duration / 20.0, 200.0 / fs)
+        lag_s = min(n / fs / 20.0, 200.0 / fs)
+    if not lag_s > 0:
+        raise ConfigError(f"--lag {lag_s}: expected a positive lag span in s")
     rows = max(int(round(lag_s * fs)), 4)
+    if 2 * rows >= n or 4 * lag_s * fs >= n:
+        raise ConfigError(f"--lag {lag_s:g} s is too long for a record of {n / fs:g} s (at most {n / fs / 8:g} s: the "
+                          "NExT correlations reach 4 lags)")
     band = tuple(band) if band is not None else (1.0 / lag_s, 0.45 * fs)
     if orders is None:
         orders = list(range(2, min(2 * 5 * nch, nch * (rows - 1)) + 1, 2))
@@ -255,8 +283,11 @@ def _cmd_oma(args) -> int:
     chans = [c.strip() for c in args.channels.split(",")] if args.channels else None
     y, fs, names = read_record(args.data, fs=args.fs, channels=chans)
     methods = [m.strip() for m in args.methods.split(",")]
-    ds, stabs = run_oma(y, fs, names, methods=methods, band=args.band, lag_s=args.lag, min_stable=args.min_stable,
-                        lag_step=args.lag_step)
+    try:
+        ds, stabs = run_oma(y, fs, names, methods=methods, band=args.band, lag_s=args.lag,
+                            min_stable=args.min_stable, lag_step=args.lag_step)
+    except ValueError as e:  # the identification's own checks (gaps leaving no lag pair, orders): a user's setting
+        raise ConfigError(f"{args.data}: {e}") from e
     if args.figure:
         _figure(stabs, args.figure)
     write_dataset(ds, args.out, title=f"operational modal analysis of {Path(args.data).name}",

@@ -6,6 +6,7 @@ import logging
 from pathlib import Path
 
 from ..config import settings_from_json
+from ..errors import ConfigError
 from ..reporting.report_content import build
 from ._common import add_settings_args
 
@@ -70,7 +71,11 @@ def stage_check_report(report_html, out_json, *, screenshot=None, width: int = 1
         out = {"report": str(report_html), "skipped": "no headless browser installed (apt-get install chromium)"}
         log.warning("%s: layout not checked: %s", report_html, out["skipped"])
     else:
-        r = check_report(report_html, width=width, screenshot=screenshot)
+        try:
+            r = check_report(report_html, width=width, screenshot=screenshot)
+        except ConfigError as e:  # the browser failed: say so in the file too, then stop with the message
+            write_json({"report": str(report_html), "error": str(e), "ok": False}, out_json)
+            raise
         out = r.to_json()
         for p in r.problems():
             log.warning("%s at %d px: %s", report_html, width, p)

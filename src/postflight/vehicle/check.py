@@ -94,6 +94,12 @@ def _value(spec, sec, key):
         return None
 
 
+def _scalar(spec, sec, key):
+    """A quantity's value when it is one number (else None: the sign check reports the list)."""
+    v = _value(spec, sec, key)
+    return float(v) if v is not None and np.ndim(v) == 0 else None
+
+
 def _increasing(a) -> bool:
     a = np.asarray(a, float)
     return a.size >= 2 and bool(np.all(np.diff(a) > 0))
@@ -129,12 +135,16 @@ def _netcdf(path: Path, where: str, out: list):
 
 
 def _check_tables(spec, mission_path: Path, out: list) -> dict:
-    files = (spec.get("vehicle") or {}).get("files") or {}
-    end = _value(spec, "trajectory", "end_time")
-    length = _value(spec, "vehicle", "length")
+    vehicle = spec.get("vehicle") if isinstance(spec.get("vehicle"), dict) else {}
+    files = vehicle.get("files") if isinstance(vehicle.get("files"), dict) else {}
+    end = _scalar(spec, "trajectory", "end_time")
+    length = _scalar(spec, "vehicle", "length")
     got = {}
     for name in FILE_FORMATS:
         rel = files.get(name)
+        if rel is not None and not isinstance(rel, str):
+            out.append(f"{mission_path}: key vehicle.files.{name}: expected a file path, got {rel!r}")
+            continue
         if rel is None:
             out.append(f"{mission_path}: key vehicle.files.{name}: missing (expected a {FILE_FORMATS[name][0]} file "
                        f"with {', '.join(FILE_FORMATS[name][1])}; docs/vehicle-files.md)")
@@ -166,7 +176,7 @@ def _check_tables(spec, mission_path: Path, out: list) -> dict:
             out.append(f"{where}: the time grid stops at {a[-1, 0]:g} s, before trajectory.end_time {end:g} s")
         if a[0, 0] > 0:
             out.append(f"{where}: the time grid starts at {a[0, 0]:g} s, after lift-off (0 s)")
-        m0 = _value(spec, "vehicle", "liftoff_mass")
+        m0 = _scalar(spec, "vehicle", "liftoff_mass")
         if m0 and a[0, 1] > 0 and abs(a[0, 1] / m0 - 1.0) > _MASS_TOLERANCE:
             out.append(f"{where}: mass at t = {a[0, 0]:g} s is {a[0, 1]:g} kg, vehicle.liftoff_mass is {m0:g} kg "
                        f"(more than {100 * _MASS_TOLERANCE:g} % apart)")
@@ -331,7 +341,9 @@ def check_mission(path, *, trajectory: bool = True) -> list[str]:
     out += unit_problems(spec, path)
     for sec, key in _POSITIVE:
         v = _value(spec, sec, key)
-        if v is not None and np.any(np.asarray(v) <= 0):
+        if v is not None and np.ndim(v) != 0:
+            out.append(f"{path}: key {sec}.{key}: expected one number, got {np.asarray(v).tolist()}")
+        elif v is not None and v <= 0:
             out.append(f"{path}: key {sec}.{key}: {v:g} must be positive")
     tables = _check_tables(spec, path, out)
     if trajectory and not out and tables:
@@ -343,8 +355,8 @@ def check_mission(path, *, trajectory: bool = True) -> list[str]:
             m = load_mission(path)
             traj = compute_trajectory(m, Atmosphere("tropical", None), dt=0.2)
             mach_max = float(np.nanmax(traj["mach"].values))
-        except (MissionError, ConfigError, KeyError, ValueError) as e:
-            out.append(f"{path}: the pre-flight trajectory cannot be flown with this model: {e}")
+        except Exception as e:  # noqa: BLE001 - any failure of the model is one line of the check, never a traceback
+            out.append(f"{path}: the pre-flight trajectory cannot be flown with this model: {type(e).__name__}: {e}")
         else:
             for k, what in (("mach_normal", "aero_normal (dcna_dx)"), ("mach_axial", "aero_axial (ca)")):
                 if k in tables and tables[k] < mach_max:

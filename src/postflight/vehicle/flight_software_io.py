@@ -142,10 +142,20 @@ def read_flight_software(path):
     vs = ds["schedule_velocity"].values.astype(float)
     if vs.size < 1 or np.any(np.diff(vs) <= 0):
         raise MissionError(f"{path}: schedule_velocity must be strictly increasing, got {vs.tolist()}")
-    bf = ds["bending_filter"].values.astype(float)
-    if bf.size != len(BENDING_PARAMETERS):
-        raise MissionError(f"{path}: bending_filter has {bf.size} values, expected {len(BENDING_PARAMETERS)} "
-                           f"({', '.join(BENDING_PARAMETERS)})")
+    labels = [str(x) for x in ds["bending_parameter"].values] if "bending_parameter" in ds.coords else []
+    if sorted(labels) != sorted(BENDING_PARAMETERS):
+        raise MissionError(f"{path}: coordinate bending_parameter is {labels}, expected the labels "
+                           f"{', '.join(BENDING_PARAMETERS)}")
+    bf = ds["bending_filter"].sel(bending_parameter=list(BENDING_PARAMETERS)).values.astype(float)  # by label
+    dt = float(ds["sample_period"])
+    nyquist = 0.5 / dt if dt > 0 else 0.0
+    for name, ok, want in (("sample_period", dt > 0, "> 0 s"),
+                           ("avionics_delay", float(ds["avionics_delay"]) >= 0, ">= 0 s"),
+                           ("rate_cutoff", 0 < float(ds["rate_cutoff"]) < nyquist, f"in (0, {nyquist:g}) Hz"),
+                           ("antialias_cutoff", float(ds["antialias_cutoff"]) > 0, "> 0 Hz"),
+                           ("bending_filter f_lowpass", bf[0] > 0, "> 0 Hz")):
+        if not ok:
+            raise MissionError(f"{path}: {name} must be {want}")
     return Controller(dt=float(ds["sample_period"]), schedule_v=vs,
                       **{k: ds[k].values.astype(float) for k in _SCHEDULED},
                       bending=BendingFilter(*bf), rate_cutoff=float(ds["rate_cutoff"]),
@@ -213,5 +223,24 @@ def given_flight_software(mission):
         p = mission.resolve(str(value))
         if not p.is_file():
             raise MissionError(f"{mission.path}: key control.flight_software.file: file not found: {p}")
-        return read_flight_software(p)
-    return plugin_flight_software(str(value), mission)
+        ctrl = read_flight_software(p)
+    else:
+        ctrl = plugin_flight_software(str(value), mission)
+    _check_against_mission(ctrl, mission, f"control.flight_software.{kind}")
+    return ctrl
+
+
+def _check_against_mission(ctrl, mission, where: str) -> None:
+    """The given law's rate, delay and filter cut-offs must be the mission's: the telemetry decoder, the wind and
+    modal-force reconstructions read them from the mission file, so a law that differs would be flown inconsistently."""
+    pairs = ((ctrl.dt, 1.0 / mission.q("control", "sample_rate"), "sample period (s)", "control.sample_rate"),
+             (ctrl.avionics_delay, mission.q("control", "avionics_delay"), "avionics delay (s)",
+              "control.avionics_delay"),
+             (ctrl.rate_cutoff, float(mission.spec["sensors"]["rate_estimator_cutoff"]["value"]),
+              "rate-estimator cut-off (Hz)", "sensors.rate_estimator_cutoff"),
+             (ctrl.aa_cutoff, float(mission.spec["sensors"]["antialias_cutoff"]["value"]),
+              "anti-aliasing cut-off (Hz)", "sensors.antialias_cutoff"))
+    for got, want, what, key in pairs:
+        if not np.isclose(float(got), float(want), rtol=1e-12, atol=0.0):
+            raise MissionError(f"{mission.path}: key {where}: the law's {what} is {float(got):g}, the mission's {key} "
+                               f"gives {float(want):g}; make them agree (other stages read the mission's value)")
