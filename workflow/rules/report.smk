@@ -58,6 +58,9 @@ rule archive:
     input:
         mission_results,
         html="results/{mission}/report.html",
+        # after the browser check: its JSON and figures/summary.png are under results/{mission}
+        # and go in the archive, so the archive's content never depends on the job order
+        check="results/{mission}/report_check.json",
         files=archive_files,
         code=stage_code("archive"),
     output:
