@@ -34,7 +34,7 @@ import xarray as xr
 from ..errors import Level1Error
 from .level1 import GROUPS, OPTIONAL_GROUPS, SCHEMA, _units_ok, validate_level1
 
-__all__ = ["read_csv_directory", "read_csv_group"]
+__all__ = ["read_csv_directory", "read_csv_group", "csv_rows", "numeric_rows"]
 
 _HEADER = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)(?:@([-+0-9.eE]+))?\s*\[([^\]]*)\]\s*$")
 
@@ -60,6 +60,67 @@ def _parse_header(path: Path, line: list[str]) -> list[tuple[str, float | None, 
     return out
 
 
+def csv_rows(path, error=Level1Error) -> list[tuple[int, list[str]]]:
+    """The non-blank rows of a CSV file with their line numbers (blank lines skipped, not renumbered).
+
+    Parameters
+    ----------
+    path : path-like
+        The file (a spreadsheet's UTF-8 byte-order mark is dropped).
+    error : type
+        Exception raised for an unreadable file or one without a header and a row of data.
+
+    Returns
+    -------
+    list of (int, list of str)
+        ``(line number, cells)``, the header first.
+    """
+    path = Path(path)
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as fh:  # utf-8-sig: a spreadsheet's BOM is not a name
+            rows = list(csv.reader(fh))
+    except (OSError, UnicodeDecodeError) as e:
+        raise error(f"{path}: cannot read ({getattr(e, 'strerror', None) or e})") from e
+    numbered = [(i, r) for i, r in enumerate(rows, start=1) if r and not (len(r) == 1 and not r[0].strip())]
+    if len(numbered) < 2:
+        raise error(f"{path}: expected a header line and at least one row of samples")
+    return numbered
+
+
+def numeric_rows(path, numbered, names, error=Level1Error) -> np.ndarray:
+    """The cells of numbered CSV rows as floats, an empty cell (or ``nan``) as NaN.
+
+    Parameters
+    ----------
+    path : path-like
+        The file (named in the messages).
+    numbered : list of (int, list of str)
+        Data rows with their line numbers (:func:`csv_rows` without the header).
+    names : list of str
+        Column names, one per cell (named in the messages).
+    error : type
+        Exception raised for a row with the wrong number of cells or a cell that is not a number.
+
+    Returns
+    -------
+    ndarray (rows, columns)
+    """
+    n = len(names)
+    data = np.full((len(numbered), n), np.nan)
+    for k, (i, r) in enumerate(numbered):
+        if len(r) != n:
+            raise error(f"{path}: line {i}: {len(r)} cells, expected {n} (one per header column)")
+        for j, cell in enumerate(r):
+            c = cell.strip()
+            if c == "" or c.lower() == "nan":
+                continue
+            try:
+                data[k, j] = float(c)
+            except ValueError:
+                raise error(f"{path}: line {i}, column {names[j]}: {cell!r} is not a number") from None
+    return data
+
+
 def read_csv_group(path, group: str) -> tuple[xr.Dataset, dict]:
     """One group's dataset in level-1 layout, and its counts.
 
@@ -83,30 +144,10 @@ def read_csv_group(path, group: str) -> tuple[xr.Dataset, dict]:
         Unreadable file, bad header, a missing column, a wrong unit, a cell that is not a number.
     """
     path = Path(path)
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:  # utf-8-sig: a spreadsheet's BOM is not a name
-            rows = list(csv.reader(fh))
-    except (OSError, UnicodeDecodeError) as e:
-        raise Level1Error(f"{path}: cannot read ({getattr(e, 'strerror', None) or e})") from e
-    # keep each row's line number in the file (blank lines are skipped, not renumbered)
-    numbered = [(i, r) for i, r in enumerate(rows, start=1) if r and not (len(r) == 1 and not r[0].strip())]
-    if len(numbered) < 2:
-        raise Level1Error(f"{path}: expected a header line and at least one row of samples")
+    numbered = csv_rows(path, Level1Error)
     cols = _parse_header(path, numbered[0][1])
-    n = len(cols)
-    data = np.full((len(numbered) - 1, n), np.nan)
-    for k, (i, r) in enumerate(numbered[1:]):
-        if len(r) != n:
-            raise Level1Error(f"{path}: line {i}: {len(r)} cells, expected {n} (one per header column)")
-        for j, cell in enumerate(r):
-            c = cell.strip()
-            if c == "" or c.lower() == "nan":
-                continue
-            try:
-                data[k, j] = float(c)
-            except ValueError:
-                raise Level1Error(f"{path}: line {i}, column {cols[j][0]}: {cell!r} is not a number") from None
     names = [c[0] for c in cols]
+    data = numeric_rows(path, numbered[1:], names, Level1Error)
     if "time" not in names:
         raise Level1Error(f"{path}: no 'time [s]' column (seconds from lift-off)")
     jt = names.index("time")

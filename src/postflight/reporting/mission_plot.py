@@ -160,27 +160,23 @@ def write_mission_plot(mission_path, out_html) -> Path:
     rep = Report(f"vehicle model: {m.name}", subtitle=m.spec.get("description"))
     problems = check_mission(mission_path)
     rep.summary("mission check", problems or ["passes (postflight mission check)"], flag=bool(problems))
-    sec = rep.section("mass", "Mass and propulsion")
-    for fig_id, fig, cap in (
-            ("mass", _mass_propulsion(m, t), "Mass, centre of mass, vacuum thrust, transverse inertia and mass flow "
-                                             "(vehicle.files.mass_properties, propulsion)."),):
-        sec.figure(fig, cap, id=fig_id)
+    def add(sec, fig, caption, fig_id):
+        sec.figure(fig, caption, id=fig_id)
         plt.close(fig)
+
+    add(rep.section("mass", "Mass and propulsion"), _mass_propulsion(m, t),
+        "Mass, centre of mass, vacuum thrust, transverse inertia and mass flow (vehicle.files.mass_properties, "
+        "propulsion).", "mass")
     sec = rep.section("aero", "Aerodynamics")
-    for fig_id, fig, cap in (("aero", _aerodynamics(m), "Axial-force coefficient, normal-force slope and centre of "
-                                                        "pressure vs Mach (aero_axial, aero_normal)."),
-                             ("distribution", _distribution(m), "Normal-force-slope distribution along the body at "
-                                                                "several Mach numbers (aero_normal)."),
-                             ("cnaphi", _cnaphi(m, t), "First-mode aero-elastic coefficient |CNalphaPhi_1| (the "
-                                                       "integral of the mode shape against the distribution) vs time "
-                                                       "at several Mach numbers (Mission.cna_phi).")):
-        sec.figure(fig, cap, id=fig_id)
-        plt.close(fig)
+    add(sec, _aerodynamics(m), "Axial-force coefficient, normal-force slope and centre of pressure vs Mach "
+                               "(aero_axial, aero_normal).", "aero")
+    add(sec, _distribution(m), "Normal-force-slope distribution along the body at several Mach numbers "
+                               "(aero_normal).", "distribution")
+    add(sec, _cnaphi(m, t), "First-mode aero-elastic coefficient |CNalphaPhi_1| (the integral of the mode shape "
+                            "against the distribution) vs time at several Mach numbers (Mission.cna_phi).", "cnaphi")
     sec = rep.section("modes", "Bending modes")
-    fig = _modes(m, t)
-    sec.figure(fig, "FEM bending frequencies along the flight, and the mode shapes at three times with the sensor "
-                    "stations (fem_modes, sensors).", id="modes")
-    plt.close(fig)
+    add(sec, _modes(m, t), "FEM bending frequencies along the flight, and the mode shapes at three times with the "
+                           "sensor stations (fem_modes, sensors).", "modes")
     rows = []
     for name, s in [("INS", m.stations["ins"]), ("LINS", m.stations["lins"])]:
         sl = m.mode_slope(30.0, [float(s)])[0]

@@ -20,6 +20,8 @@ from ..diagnosis.catalogue import DIVERGED_FACTOR, FEATURES, hypothesis_names
 from ..diagnosis.results import HypothesisResult, Verdict, read_hypothesis, read_verdict
 from ..errors import ConfigError
 from ..provenance import read_group
+from .formatting import feature_text as _display
+from .formatting import unit_text as _unit_text
 from .paper_table import NOT_APPLICABLE, NOT_COMPUTED, OUTSIDE, WITHIN, paper_rows
 from .summary import discrepant_observables, mission_summary, observable_name
 
@@ -96,24 +98,6 @@ def _label(feature: str) -> str:
 def _feature_order(keys) -> list:
     keys = list(keys)
     return [k for k in _FEATURES if k in keys] + sorted(k for k in keys if k not in _FEATURES)
-
-
-def _unit_text(unit) -> str:
-    unit = "" if unit in (None, "1", "") else str(unit)
-    return {"degree": "deg", "degree/s": "deg/s"}.get(unit, unit)
-
-
-def _display(feature: str, value) -> str:
-    """A comparison-space feature value (log for log features) in plain units."""
-    if value is None or not np.isfinite(value):
-        return "n/a"
-    v = float(value)
-    spec = FEATURES.get(feature)
-    if spec is not None and spec.log:
-        v = float(np.exp(v))
-        if spec.percent:
-            return f"{100 * v:.2f} %"
-    return f"{v:.3g} {_unit_text(spec.unit if spec else None)}".strip()
 
 
 def _spread(feature: str, std) -> str:
@@ -579,10 +563,9 @@ def _modal_force(sec, res: Path) -> None:
         ax[1].plot(t, np.where(inwin, ew, np.nan), color=c, lw=1.0, label=p)
     ax[0].set_ylabel(f"first-mode force\n({m['force_envelope'].attrs.get('units', '')})", fontsize=9)
     ax[1].set_ylabel("equivalent in-band\nwind RMS (m/s)", fontsize=9)
-    for a in ax:
-        a.axvspan(win[0], win[-1], color="0.93", zorder=-10, lw=0)
     ax[1].set_xlabel("time from lift-off (s)", fontsize=9)
     for a in ax:
+        a.axvspan(win[0], win[-1], color="0.93", zorder=-10, lw=0)
         a.grid(alpha=0.3, which="both")
         a.tick_params(labelsize=9)
     ax[0].legend(fontsize=9, ncol=2, loc="upper center", bbox_to_anchor=(0.5, 1.32), frameon=False)

@@ -39,6 +39,7 @@ import xarray as xr
 
 from ..diagnosis.catalogue import FEATURES, HYPOTHESES, MESO_RMS_MEASURED
 from ..diagnosis.reconstruct import sigma_floor
+from .formatting import feature_text, unit_text
 
 __all__ = ["Summary", "mission_summary", "observable_name", "discrepant_observables"]
 
@@ -117,12 +118,6 @@ def discrepant_observables(disc_obs: dict) -> list[str]:
     return [o for o, _ in sorted(rows, key=lambda r: -r[1])]
 
 
-def _level(feature: str, log_value: float) -> str:
-    spec = FEATURES[feature]
-    v = math.exp(log_value) if spec.log else log_value
-    return f"{_g(v)} {spec.unit}"
-
-
 def _bursts(res: Path, window) -> list[str]:
     """The three strongest first-mode bursts of the estimated rate inside the window (spectra.nc)."""
     p = res / "spectra.nc"
@@ -173,8 +168,8 @@ def _observed(s: Summary, disc_obs: dict, res: Path, windows: dict) -> None:
         w = windows.get(obs)
         when = f" over {w[0]:g}-{w[1]:g} s" if w else ""
         ratio = math.exp(d["log_ratio"])
-        sent = (f"The {observable_name(obs)}{when} is {_level(d['feature'], d['flight_log'])} in flight against "
-                f"{_level(d['feature'], d['nominal_log'])} for the nominal reconstruction (ensemble geometric mean): x{_g(ratio)}, "
+        sent = (f"The {observable_name(obs)}{when} is {feature_text(d['feature'], d['flight_log'])} in flight against "
+                f"{feature_text(d['feature'], d['nominal_log'])} for the nominal reconstruction (ensemble geometric mean): x{_g(ratio)}, "
                 f"{abs(z):.1f} sigma {'above' if z > 0 else 'below'} it.")
         if obs == "a4":
             b = _bursts(res, w)
@@ -208,7 +203,7 @@ def _verdict(s: Summary, v: dict) -> None:
         parts = []
         for h in cause:
             d = iv.get(key, {}).get(h) if len(cause) > 1 else iv.get(key)
-            unit = (vh.get(h) or {}).get("unit", "")
+            unit = unit_text((vh.get(h) or {}).get("unit"))
             if d:
                 parts.append(f"{_cause_words(h)} {_g(d['median'])} {unit} (80 % credible {_g(d['80'][0])}-"
                              f"{_g(d['80'][1])} {unit})".replace("  ", " "))
@@ -250,7 +245,7 @@ def _cause_range(h: str, v: dict, mission) -> str | None:
     spec = HYPOTHESES.get(h)
     if not iv or spec is None:
         return None
-    unit = d.get("unit", "")
+    unit = unit_text(d.get("unit"))
     med, lo80 = float(iv["median"]), float(iv["80"][0])
     rng, source = None, None
     if spec.scatter_kind == "measured_wind":

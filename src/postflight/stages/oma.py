@@ -29,6 +29,7 @@ import numpy as np
 import xarray as xr
 
 from ..errors import ConfigError
+from ..flightdata.csv_level1 import csv_rows, numeric_rows
 
 __all__ = ["read_record", "run_oma", "register_cli"]
 
@@ -73,29 +74,11 @@ def read_record(path, *, fs=None, channels=None) -> tuple[np.ndarray, float, lis
             names = [str(i) for i in range(a.shape[1])]
             y = a.astype(float)
         elif suffix == ".csv":
-            with open(path, encoding="utf-8-sig") as fh:
-                lines = fh.read().splitlines()
+            numbered = csv_rows(path, ConfigError)
             # names without a trailing "[unit]" (the level1 from-csv convention)
-            names = [re.sub(r"\s*\[[^\]]*\]\s*$", "", h.strip()) for h in lines[0].lstrip("#").split(",")]
-            rows = []
-            for i, line in enumerate(lines[1:], start=2):
-                if not line.strip():
-                    continue
-                cells = line.split(",")
-                if len(cells) != len(names):
-                    raise ConfigError(f"{path}: line {i}: {len(cells)} cells, expected {len(names)} (the header's)")
-                row = []
-                for j, c in enumerate(cells):
-                    c = c.strip()
-                    if c == "" or c.lower() == "nan":
-                        row.append(np.nan)  # a gap
-                        continue
-                    try:
-                        row.append(float(c))
-                    except ValueError:
-                        raise ConfigError(f"{path}: line {i}, column {names[j]}: {c!r} is not a number") from None
-                rows.append(row)
-            a = np.array(rows, float).reshape(len(rows), len(names))
+            names = [re.sub(r"\s*\[[^\]]*\]\s*$", "", h.strip()) for h in numbered[0][1]]
+            names[0] = names[0].lstrip("#").strip()
+            a = numeric_rows(path, numbered[1:], names, ConfigError)
             for tname in ("time", "time_s"):
                 if tname in names:
                     j = names.index(tname)
