@@ -1,4 +1,4 @@
-"""A flight without LINS is analysed with what it has (issue 17): the LINS features are unavailable, not a failure.
+"""A flight without LINS is analysed with what it has: the LINS features are unavailable, not a failure.
 
 The VV01 demo flight (the session's ``vv01_level1``, synthesised and decoded once) is given to a
 level-1 mission with its ``lins`` group dropped, and the analysis chain runs on it in Python as the

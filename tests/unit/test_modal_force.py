@@ -106,7 +106,7 @@ def test_vv01_envelope_follows_the_truth(vv01_force):
     rec, sc = vv01_force
     print("\n".join(sc.lines()))
     assert sc.n > 4000 and rec.dof == 7
-    # issue 16 acceptance: r >= 0.7 between the reconstructed and the true force envelope
+    # acceptance: r >= 0.7 between the reconstructed and the true force envelope
     assert np.all(sc.r_truth >= 0.7)
     assert np.all(sc.r_truth > np.array(MEASURED_FEM["r_truth"]) - 0.05)
     assert np.all(np.abs(np.log(sc.ratio_median)) < np.log(1.5))

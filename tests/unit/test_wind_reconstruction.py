@@ -106,14 +106,14 @@ def test_vv01_acceptance_wind(vv01_wind):
     assert np.all(sc.wind_rms <= 1.5) and np.all(sc.wind_in_2sigma >= 0.9)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 16 acceptance AoA <= 0.1 deg RMS: measured pitch 0.063, yaw 0.116 deg "
+@pytest.mark.xfail(strict=True, reason="acceptance AoA <= 0.1 deg RMS: measured pitch 0.063, yaw 0.116 deg "
                    "(not separated; likely the normal-force scatter: the yaw plane flies up to 35 m/s of normal wind, the truth draws CNa +3.9 %, unverified)")
 def test_vv01_acceptance_alpha(vv01_wind):
     _, sc = vv01_wind
     assert np.all(sc.alpha_rms_deg <= 0.1)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 16 acceptance NIS inside its 95 % band for >= 90 % of samples: measured "
+@pytest.mark.xfail(strict=True, reason="acceptance NIS inside its 95 % band for >= 90 % of samples: measured "
                    "pitch 73 %, yaw 68 % (mean NIS 0.41, 0.33 for dof 2: the scatter-derived model-error noise is "
                    "conservative, and the innovations of a parameter error are correlated, not chi-square)")
 def test_vv01_acceptance_nis(vv01_wind):
