@@ -27,6 +27,11 @@ def _schema_path(name: str) -> Path:
     raise FileNotFoundError(f"schema {name!r} not found in {SCHEMA_DIR}")
 
 
+#: The safe loader, in libyaml's C implementation when PyYAML was built with it (the same mappings as
+#: ``yaml.safe_load``, several times faster on the mission files every job reads).
+_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 def load_yaml(path) -> dict:
     """Read a YAML mapping; a missing file or a syntax error is a one-line ConfigError.
 
@@ -51,7 +56,7 @@ def load_yaml(path) -> dict:
     except OSError as e:
         raise ConfigError(f"{path}: cannot read ({e.strerror})") from e
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_LOADER)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" line {mark.line + 1}" if mark is not None else ""
@@ -62,7 +67,7 @@ def load_yaml(path) -> dict:
 
 
 def _schema(name: str) -> dict:
-    return yaml.safe_load(_schema_path(name).read_text())
+    return yaml.load(_schema_path(name).read_text(), Loader=_LOADER)
 
 
 def validate(data: dict, schema, path) -> dict:

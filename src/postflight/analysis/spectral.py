@@ -18,6 +18,7 @@ __all__ = [
     "bandpass",
     "lowpass",
     "tracked_bandpass_envelope",
+    "tracked_envelope",
     "demodulation_settling_time",
     "Burst",
     "detect_bursts",
@@ -108,14 +109,43 @@ def _butter_sos(order: int, wn, btype: str, fs: float) -> np.ndarray:
     return _butter_design(order, wn, btype, fs).copy()
 
 
+#: Carriers of :func:`_heterodyne`, per (time base, centre frequency): every member of an ensemble is
+#: demodulated on the flight's first-mode track at the same samples.  Keyed by the arrays' bytes; the
+#: oldest entry goes first.
+_CARRIERS: dict = {}
+_CARRIERS_SIZE = 8
+
+
+def _carrier(t, fc):
+    """Phase ``2 pi int fc dt`` (rad) on ``t`` and ``exp(-i phase)``, memoised (read-only arrays)."""
+    key = (t.tobytes(), fc.tobytes())
+    hit = _CARRIERS.get(key)
+    if hit is None:
+        phase = 2 * np.pi * np.concatenate([[0.0], np.cumsum(0.5 * (fc[1:] + fc[:-1]) * np.diff(t))])
+        rot = np.exp(-1j * phase)
+        phase.setflags(write=False)
+        rot.setflags(write=False)
+        hit = _CARRIERS[key] = (phase, rot)
+        while len(_CARRIERS) > _CARRIERS_SIZE:
+            del _CARRIERS[next(iter(_CARRIERS))]
+    return hit
+
+
 def _heterodyne(t, x, fs, fc, bandwidth):
-    """Complex demodulation: baseband ``z`` with ``x ~ Re(2 z exp(i phase))``."""
-    phase = 2 * np.pi * np.concatenate([[0.0], np.cumsum(0.5 * (fc[1:] + fc[:-1]) * np.diff(t))])
-    rot = np.exp(-1j * phase)
+    """Complex demodulation: baseband ``z`` with ``x ~ Re(2 z exp(i phase))``.
+
+    The real and imaginary parts are low-passed together (one zero-phase filter over both rows, run
+    by run of finite samples: the same numbers as filtering each alone).
+    """
+    phase, rot = _carrier(t, fc)
     sos = _butter_sos(4, float(0.5 * bandwidth), "lowpass", float(fs))
-    zr = _sosfiltfilt_nan(sos, x * rot.real)
-    zi = _sosfiltfilt_nan(sos, x * rot.imag)
-    return zr + 1j * zi, phase
+    xr = np.stack([x * rot.real, x * rot.imag])
+    z = np.full(xr.shape, np.nan)
+    padlen = 3 * (2 * len(sos) + 1)
+    for i0, i1 in _finite_runs(np.isfinite(x)):
+        if i1 - i0 > padlen:
+            z[:, i0:i1] = signal.sosfiltfilt(sos, xr[:, i0:i1], padlen=padlen, axis=-1)
+    return z[0] + 1j * z[1], phase
 
 
 def demodulation_settling_time(fs, bandwidth, tol=0.01):
@@ -327,6 +357,37 @@ def tracked_bandpass_envelope(t, x, fs, f_center, bandwidth):
     envelope : ndarray, [u]
         Amplitude of the band component (a sinusoid of amplitude ``A`` gives ``A``).
     """
+    z, phase = _demodulate(t, x, fs, f_center, bandwidth)
+    band = np.real(2 * z * np.exp(1j * phase))
+    return band, 2 * np.abs(z)
+
+
+def tracked_envelope(t, x, fs, f_center, bandwidth):
+    """The envelope of :func:`tracked_bandpass_envelope` alone (the band signal is not formed).
+
+    Parameters
+    ----------
+    t : array_like, s
+        Sample times (uniform, ``1 / fs`` apart).
+    x : array_like
+        Signal ``[u]`` on ``t``.
+    fs : float, Hz
+        Sampling rate.
+    f_center : float, array_like or callable, Hz
+        Centre frequency: a constant, an array on ``t`` or ``f_center(t)``.
+    bandwidth : float, Hz
+        Full pass-band width (the low-pass cut-off is half of it).
+
+    Returns
+    -------
+    ndarray, [u]
+        Amplitude of the band component.
+    """
+    z, _ = _demodulate(t, x, fs, f_center, bandwidth)
+    return 2 * np.abs(z)
+
+
+def _demodulate(t, x, fs, f_center, bandwidth):
     fs = _check_fs(fs)
     t = np.asarray(t, float)
     x = np.asarray(x, float)
@@ -334,10 +395,7 @@ def tracked_bandpass_envelope(t, x, fs, f_center, bandwidth):
         raise ValueError(f"t and x must be 1-D of the same shape, got {t.shape} and {x.shape}")
     if not 0 < bandwidth < fs / 2:
         raise ValueError(f"bandwidth must be in (0, fs/2) Hz, got {bandwidth!r}")
-    fc = _center_on_t(t, f_center)
-    z, phase = _heterodyne(t, x, fs, fc, bandwidth)
-    band = np.real(2 * z * np.exp(1j * phase))
-    return band, 2 * np.abs(z)
+    return _heterodyne(t, x, fs, _center_on_t(t, f_center), bandwidth)
 
 
 # ----------------------------------------------------------------------------- bursts

@@ -229,10 +229,9 @@ def envelope_track(t, x, fs, f_center, halfwidth):
     -------
     ndarray, [u]
         Envelope (amplitude of the band component), as
-        :func:`postflight.analysis.spectral.tracked_bandpass_envelope`.
+        :func:`postflight.analysis.spectral.tracked_envelope`.
     """
-    _, env = spectral.tracked_bandpass_envelope(t, x, fs, f_center, 2.0 * halfwidth)
-    return env
+    return spectral.tracked_envelope(t, x, fs, f_center, 2.0 * halfwidth)
 
 
 def _sel(t, lo, hi):

@@ -368,7 +368,9 @@ def _to_dataset(setup, cases, out_fast, out_gnc, nacc, output_noise):
     planes = ["pitch", "yaw"]
     F = {k: out_fast[..., i] for i, k in enumerate(FAST_SIGNALS)}
     G = {k: out_gnc[..., i] for i, k in enumerate(GNC_SIGNALS)}
-    acc = np.stack([F[f"acc{s}"] for s in range(nacc)], axis=-1)
+    # contiguous columns of out_fast (FAST_SIGNALS order): a slice copy, not a stack of strided views
+    a0, q0 = FAST_SIGNALS.index("acc0"), FAST_SIGNALS.index("q1")
+    acc = out_fast[..., a0:a0 + nacc].copy()
     lins = F["rate_lins"].copy()
     if output_noise:
         # sensor noise of the telemetered channels, scaled to the output rate as an ideal
@@ -388,7 +390,7 @@ def _to_dataset(setup, cases, out_fast, out_gnc, nacc, output_noise):
             "attitude_ins": (("case", "time", "plane"), F["attitude_ins"], cu("rad", "true attitude at the INS (rigid + elastic)")),
             "rate_ins_true": (("case", "time", "plane"), F["rate_ins"], cu("rad s-1", "true angular rate at the INS")),
             "rate_lins": (("case", "time", "plane"), lins, cu("rad s-1", "LINS angular rate")),
-            "modal_coordinate": (("case", "time", "plane", "mode"), np.stack([F["q1"], F["q2"], F["q3"]], -1),
+            "modal_coordinate": (("case", "time", "plane", "mode"), out_fast[..., q0:q0 + 3].copy(),
                                  cu("m kg1/2", "bending-mode generalised coordinate")),
             "deflection": (("case", "time", "plane"), F["deflection"], cu("rad", "nozzle deflection")),
             "acc": (("case", "time", "plane", "station"), acc, cu("m s-2", "lateral acceleration")),

@@ -254,16 +254,8 @@ def coefficient_table(mission, traj, times, controller, modifiers: Modifiers = M
     acc = st["acc"]
     if len(acc) > NACC_MAX:
         raise ValueError(f"at most {NACC_MAX} accelerometer stations are supported, got {len(acc)}")
-    # geometry of the modes, evaluated on a coarse time grid then interpolated (they vary slowly)
-    fem_t = mission.fem.time.values
-    xs = np.concatenate([[xg, st["ins"], st["lins"], force_station(mission)], acc])
-    phi_t = np.stack([mission.mode_shape(tk, xs) for tk in fem_t])  # (nt, nx, 3)
-    slope_t = np.stack([mission.mode_slope(tk, xs) for tk in fem_t])
+    fem_t, phi_t, slope_t, coarse, cnaphi_c, filt = _fixed_parts(mission, traj, times, controller)
     shape_mult = np.asarray(mod.shape)
-    # the aero-elastic integral depends on Mach and time: evaluate row by row on a coarse grid
-    coarse = np.unique(np.concatenate([np.arange(times[0], times[-1] + 1.0, 1.0), [times[-1]]]))
-    mach_c = np.interp(coarse, tt, traj.mach.values)
-    cnaphi_c = np.stack([mission.cna_phi(tk, mk) for tk, mk in zip(coarse, mach_c)])
     for k in range(3):
         def at(arr, j):
             return np.interp(times, fem_t, arr[:, j, k]) * shape_mult[k]
@@ -290,16 +282,61 @@ def coefficient_table(mission, traj, times, controller, modifiers: Modifiers = M
     if controller is not None:
         kp, kd, kz, ki = controller.gains(V)
         out[:, c("Kp")], out[:, c("Kd")], out[:, c("Kz")], out[:, c("Ki")] = kp, kd, kz, ki
+        out[:, COL.fb0:COL.fb0 + FILTER_ORDER + 1] = filt[0]
+        out[:, COL.fa1:COL.fa1 + FILTER_ORDER] = filt[1]
+    return out
+
+
+#: Parts of :func:`coefficient_table` that no case modifier changes, per (mission, trajectory, times,
+#: controller): an analysis builds hundreds of tables on the same four (every ensemble member has its
+#: own modifiers). Entries hold their objects and are matched by identity; the oldest goes first.
+_FIXED_CACHE: list = []
+_FIXED_CACHE_SIZE = 8
+
+
+def _fixed_parts(mission, traj, times, controller):
+    """Mode geometry at the FEM times, CNaPhi on a 1 s grid and the bending-filter rows at ``times``.
+
+    Returns
+    -------
+    tuple
+        ``fem_t`` (s), ``phi_t`` and ``slope_t`` (FEM time, station, mode) at the gimbal, INS, LINS,
+        force station and accelerometers (kg-1/2, kg-1/2 m-1), ``coarse`` (s), ``cnaphi_c``
+        (coarse time, mode; kg-1/2 rad-1), and the filter's (b, a[1:]) rows at ``times`` (None
+        without a controller).  The arrays are shared between calls: read them, never write.
+    """
+    key = times.tobytes()
+    for entry in _FIXED_CACHE:
+        if entry[0] is mission and entry[1] is traj and entry[2] is controller and entry[3] == key:
+            return entry[4]
+    st = mission.stations
+    tt = traj.time.values
+    # geometry of the modes, evaluated on a coarse time grid then interpolated (they vary slowly)
+    fem_t = mission.fem.time.values
+    xs = np.concatenate([[mission.gimbal_station, st["ins"], st["lins"], force_station(mission)], st["acc"]])
+    phi_t = np.stack([mission.mode_shape(tk, xs) for tk in fem_t])  # (nt, nx, 3)
+    slope_t = np.stack([mission.mode_slope(tk, xs) for tk in fem_t])
+    # the aero-elastic integral depends on Mach and time: evaluate row by row on a coarse grid
+    coarse = np.unique(np.concatenate([np.arange(times[0], times[-1] + 1.0, 1.0), [times[-1]]]))
+    mach_c = np.interp(coarse, tt, traj.mach.values)
+    cnaphi_c = np.stack([mission.cna_phi(tk, mk) for tk, mk in zip(coarse, mach_c)])
+    filt = None
+    if controller is not None:
         f1_fem = mission.modal_frequency(times)[:, 0]  # the controller knows the FEM only
         grid = np.round(f1_fem, 2)  # filter scheduled on a 0.01 Hz grid of the FEM f1
+        fb = np.empty((len(times), FILTER_ORDER + 1))
+        fa = np.empty((len(times), FILTER_ORDER))
         cache = {}
         for i, f1 in enumerate(grid):
             if f1 not in cache:
                 cache[f1] = controller.filter_coefficients(f1)
             b, a = cache[f1]
-            out[i, COL.fb0:COL.fb0 + FILTER_ORDER + 1] = b
-            out[i, COL.fa1:COL.fa1 + FILTER_ORDER] = a[1:]
-    return out
+            fb[i], fa[i] = b, a[1:]
+        filt = (fb, fa)
+    parts = (fem_t, phi_t, slope_t, coarse, cnaphi_c, filt)
+    _FIXED_CACHE.append((mission, traj, controller, key, parts))
+    del _FIXED_CACHE[:-_FIXED_CACHE_SIZE]
+    return parts
 
 
 def cna_phi_vs_time(mission, traj, times=None):

@@ -19,7 +19,6 @@ from __future__ import annotations
 from collections import namedtuple
 from dataclasses import dataclass, field
 
-import control as ct
 import numba as nb
 import numpy as np
 import scipy.signal as sig
@@ -97,13 +96,24 @@ class BendingFilter:
         control.TransferFunction
             H(s), 1 (rad/rad).
         """
+        import control as ct
+
+        return ct.tf(*self._polynomials(f1))
+
+    def _polynomials(self, f1: float):
+        """Numerator and denominator of :meth:`continuous` in powers of s: low-pass x lead-lag x notch.
+
+        The products of the three sections' polynomials, the same numbers as python-control's
+        transfer-function product (checked over f1 = 2-20 Hz), without importing it in the
+        processes that only simulate.
+        """
         wl = 2 * np.pi * self.f_lowpass
         w1 = 2 * np.pi * f1
         wz, wp = self.zero_ratio * w1, self.pole_ratio * w1
-        lp = ct.tf([wl**2], [1, 2 * self.zeta_lowpass * wl, wl**2])
-        ll = ct.tf([1 / wz, 1], [1 / wp, 1])
-        notch = ct.tf([1, 2 * self.notch_zeta_num * w1, w1**2], [1, 2 * self.notch_zeta_den * w1, w1**2])
-        return lp * ll * notch
+        num = np.polymul(np.polymul([wl**2], [1 / wz, 1]), [1, 2 * self.notch_zeta_num * w1, w1**2])
+        den = np.polymul(np.polymul([1, 2 * self.zeta_lowpass * wl, wl**2], [1 / wp, 1]),
+                         [1, 2 * self.notch_zeta_den * w1, w1**2])
+        return num, den
 
     def discrete(self, f1: float, dt: float):
         """Discrete (b, a), bilinear transform, normalised so a[0] = 1 (order 5).
@@ -120,8 +130,8 @@ class BendingFilter:
         b, a : ndarray
             Numerator and denominator in powers of z^-1, ``ORDER + 1`` coefficients each.
         """
-        h = self.continuous(f1)
-        b, a = sig.bilinear(h.num[0][0], h.den[0][0], fs=1.0 / dt)
+        num, den = self._polynomials(f1)
+        b, a = sig.bilinear(num, den, fs=1.0 / dt)
         b = np.concatenate([np.zeros(self.ORDER + 1 - len(b)), b])
         return b / a[0], a / a[0]
 
@@ -444,6 +454,8 @@ def design_gains(row, *, f_rigid, zeta_rigid, drift_ratio):
 
 
 def _delay_ss(tau: float, order: int = 3):
+    import control as ct
+
     if tau <= 0:
         return ct.ss([], [], [], [[1.0]])
     num, den = ct.pade(tau, order)
@@ -472,6 +484,8 @@ def plant_ss(row, *, actuator_wn, actuator_zeta, aa_cutoff, delay=0.0, n_modes=3
     control.StateSpace
         Continuous, one input, two outputs.
     """
+    import control as ct
+
     c = lambda n: row[INDEX[n]]  # noqa: E731
     V = c("V")
     nm = n_modes
@@ -548,6 +562,8 @@ def controller_tf(ctrl: Controller, row, extra_samples: int = 0):
     control.StateSpace
         Discrete, sample period ``ctrl.dt``, two inputs, one output.
     """
+    import control as ct
+
     dt = ctrl.dt
     kp, kd, kz, ki = row[COL.Kp], row[COL.Kd], row[COL.Kz], row[COL.Ki]
     z = ct.tf([1, 0], [1], dt)
@@ -607,6 +623,8 @@ def open_loop(ctrl: Controller, row, *, actuator_wn, actuator_zeta, extra_delay=
     C : control.StateSpace
         Discrete controller (:func:`controller_tf`).
     """
+    import control as ct
+
     tau = ctrl.avionics_delay + extra_delay
     n_whole = int(np.floor(tau / ctrl.dt + 1e-9))
     frac = tau - n_whole * ctrl.dt
@@ -634,6 +652,8 @@ def closed_loop_modes(L):
     s : ndarray, complex, rad/s
         Continuous-equivalent poles ``log(z) / dt`` with positive imaginary part.
     """
+    import control as ct
+
     cl = ct.feedback(L, 1, sign=-1)
     zp = np.asarray(cl.poles())
     s = np.log(zp.astype(complex)) / L.dt
