@@ -14,3 +14,9 @@ keep-going: false
 rerun-triggers: [mtime, params, input, code, software-env]
 # No default-resources here: every rule declares its own `threads` and `resources`, and
 # a workflow profile's keys would override those of a `--profile` given on the command line.
+# The greedy scheduler: with hundreds of ready jobs (the validation campaign has 496) Snakemake's
+# default ILP scheduler kept its own process at 57 % of a core between job completions (17.1 s of CPU
+# in 30 s, py-spy: 60 % of its samples in snakemake/scheduling/milp.py), a third of what a 2-core
+# machine has for the jobs. Every job here is single-threaded with small, declared resources: greedy
+# packs them as well.
+scheduler: greedy
