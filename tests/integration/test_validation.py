@@ -75,7 +75,7 @@ def test_full_campaign_job_list(wf):
     assert jobs == {"synthesize_validation_case": n, "synthesize_validation_reference": with_effect,
                     "synthesize_validation_without": members,
                     "analyse_validation_case": n, "score_validation_case": n, "validation_report": 1,
-                    "validation": 1}
+                    "validation_code": 1, "validation": 1}
     assert n >= 100 and members >= 40
     r = _smk(wf, "-n", "validation", "--config", "validation_campaign=config/tuning.yaml")
     assert r.returncode == 0, r.stderr

@@ -72,9 +72,30 @@ wildcard_constraints:
     cause="|".join(CAUSES),
 
 
+# The stage's source files as one input: the content hash of each, written when any of them is newer
+# (so editing one reruns every job, as listing them all did). A campaign has about 500 jobs; with the
+# 60 files listed on each, Snakemake's scheduler hashed ~30 000 inputs per round (input sizes, job
+# rewards) and kept its own process at 45 % of a core while the synths ran (13.5 s of CPU in 30 s).
+VCODE = f"{VROOT}/code.sha256"
+
+
+rule validation_code:
+    input:
+        stage_code("validation"),
+    output:
+        VCODE,
+    log:
+        f"logs/{VNAME}/validation_code.log",
+    conda:
+        "../envs/postflight.yaml"
+    shell:
+        "sha256sum {input} > {output} 2> {log}"
+
+
 # scoring reads three small files for 1.5 s of CPU: not worth a cluster submission
 localrules:
     validation,
+    validation_code,
     validation_report,
     score_validation_case,
 
@@ -88,7 +109,7 @@ rule validation:
 rule synthesize_validation_case:
     input:
         lambda w: VFILES[w.case],
-        code=stage_code("validation"),
+        code=VCODE,
     output:
         raw=directory(f"{VROOT}/cases/{{case}}/raw"),
         truth=f"{VROOT}/cases/{{case}}/truth/truth.nc",
@@ -115,7 +136,7 @@ rule synthesize_validation_case:
 rule synthesize_validation_reference:
     input:
         lambda w: VFILES[w.case],
-        code=stage_code("validation"),
+        code=VCODE,
     output:
         truth=f"{VROOT}/cases/{{case}}/reference/truth.nc",
         scenario=f"{VROOT}/cases/{{case}}/reference/scenario.yaml",
@@ -142,7 +163,7 @@ rule synthesize_validation_reference:
 rule synthesize_validation_without:
     input:
         lambda w: VFILES[w.case],
-        code=stage_code("validation"),
+        code=VCODE,
     output:
         truth=f"{VROOT}/cases/{{case}}/without-{{cause}}/truth.nc",
         scenario=f"{VROOT}/cases/{{case}}/without-{{cause}}/scenario.yaml",
@@ -170,7 +191,7 @@ rule analyse_validation_case:
     input:
         raw=f"{VROOT}/cases/{{case}}/raw",
         mission=lambda w: VCASE[w.case]["mission"],
-        code=stage_code("validation"),
+        code=VCODE,
     output:
         verdict=f"{VROOT}/cases/{{case}}/analysis/verdict.json",
     log:
@@ -197,7 +218,7 @@ rule score_validation_case:
         unpack(lambda w: {**VREF[w.case], **VWITHOUT[w.case]}),
         verdict=f"{VROOT}/cases/{{case}}/analysis/verdict.json",
         truth=f"{VROOT}/cases/{{case}}/truth/truth.nc",
-        code=stage_code("validation"),
+        code=VCODE,
     output:
         score=f"{VROOT}/cases/{{case}}/score.json",
     log:
@@ -231,7 +252,7 @@ rule validation_report:
     input:
         campaign=VALIDATION_FILE,
         scores=expand(f"{VROOT}/cases/{{case}}/score.json", case=VALIDATION_CASES),
-        code=stage_code("validation"),
+        code=VCODE,
     output:
         csv=f"{VDIR}/cases.csv",
         html=f"{VDIR}/report.html",
