@@ -20,3 +20,9 @@ rerun-triggers: [mtime, params, input, code, software-env]
 # machine has for the jobs. Every job here is single-threaded with small, declared resources: greedy
 # packs them as well.
 scheduler: greedy
+# At most 1000 job starts a minute (Snakemake's default is 100 a second): the rate limiter re-runs the
+# scheduler at the end of every timespan, so with the default it ran once a second for the whole
+# campaign, each round checking the existence and size of every ready job's inputs (py-spy:
+# update_input_sizes); the campaign's Snakemake process used 11 min 40 s of CPU in its first 31 min.
+# A finished job still triggers the next round at once.
+max-jobs-per-timespan: "1000/1m"
