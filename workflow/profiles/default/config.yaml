@@ -20,9 +20,10 @@ rerun-triggers: [mtime, params, input, code, software-env]
 # machine has for the jobs. Every job here is single-threaded with small, declared resources: greedy
 # packs them as well.
 scheduler: greedy
-# At most 1000 job starts a minute (Snakemake's default is 100 a second): the rate limiter re-runs the
+# At most 300 job starts in 3 s (Snakemake's default is 100 a second): the rate limiter re-runs the
 # scheduler at the end of every timespan, so with the default it ran once a second for the whole
-# campaign, each round checking the existence and size of every ready job's inputs (py-spy:
-# update_input_sizes); the campaign's Snakemake process used 11 min 40 s of CPU in its first 31 min.
-# A finished job still triggers the next round at once.
-max-jobs-per-timespan: "1000/1m"
+# validation campaign, each round checking every ready job's inputs (py-spy: update_input_sizes);
+# the campaign's Snakemake process used 11 min 40 s of CPU in its first 31 min. A finished job still
+# triggers the next round at once. Not longer: the timer of the last round delays Snakemake's exit by
+# up to one timespan (a one-job workflow took 62 s with 1000/1m, 2.1 s with the default).
+max-jobs-per-timespan: "300/3s"
