@@ -58,17 +58,19 @@ def _finite_runs(mask: np.ndarray) -> list[tuple[int, int]]:
 
 
 def _sosfiltfilt_nan(sos: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Zero-phase filter of a 1-D array run by run of finite samples; NaN stay NaN.
+    """Zero-phase filter along the last axis, run by run of finite samples; NaN stay NaN.
 
-    A run too short for the filter's edge padding (``3 * (2 * n_sections + 1)``
-    samples) is returned as NaN.
+    ``x`` is 1-D, or 2-D rows filtered together over the runs where every row is finite (one
+    call, the same numbers as filtering each row alone when the rows share their gaps). A run too
+    short for the filter's edge padding (``3 * (2 * n_sections + 1)`` samples) is returned as NaN.
     """
     out = np.full(x.shape, np.nan, dtype=np.result_type(x.dtype, np.float64))
     padlen = 3 * (2 * len(sos) + 1)
-    for i0, i1 in _finite_runs(np.isfinite(x)):
+    finite = np.isfinite(x) if x.ndim == 1 else np.isfinite(x).all(axis=0)
+    for i0, i1 in _finite_runs(finite):
         if i1 - i0 <= padlen:
             continue
-        out[i0:i1] = signal.sosfiltfilt(sos, x[i0:i1], padlen=padlen)
+        out[..., i0:i1] = signal.sosfiltfilt(sos, x[..., i0:i1], padlen=padlen, axis=-1)
     return out
 
 
@@ -134,17 +136,11 @@ def _carrier(t, fc):
 def _heterodyne(t, x, fs, fc, bandwidth):
     """Complex demodulation: baseband ``z`` with ``x ~ Re(2 z exp(i phase))``.
 
-    The real and imaginary parts are low-passed together (one zero-phase filter over both rows, run
-    by run of finite samples: the same numbers as filtering each alone).
+    The real and imaginary parts are low-passed together (they share the gaps of ``x``).
     """
     phase, rot = _carrier(t, fc)
     sos = _butter_sos(4, float(0.5 * bandwidth), "lowpass", float(fs))
-    xr = np.stack([x * rot.real, x * rot.imag])
-    z = np.full(xr.shape, np.nan)
-    padlen = 3 * (2 * len(sos) + 1)
-    for i0, i1 in _finite_runs(np.isfinite(x)):
-        if i1 - i0 > padlen:
-            z[:, i0:i1] = signal.sosfiltfilt(sos, xr[:, i0:i1], padlen=padlen, axis=-1)
+    z = _sosfiltfilt_nan(sos, np.stack([x * rot.real, x * rot.imag]))
     return z[0] + 1j * z[1], phase
 
 
